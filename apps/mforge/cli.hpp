@@ -1,0 +1,43 @@
+// Shared plumbing of the mforge front end: how a verb registers, how results and errors leave the
+// process. Exit codes (SPEC §5): 0 success, 1 negative result, 2 usage, 3 bad input, 4 internal.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "mforge/support/error.hpp"
+
+namespace mforge::cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitNegative = 1;
+inline constexpr int kExitUsage = 2;
+inline constexpr int kExitBadInput = 3;
+inline constexpr int kExitInternal = 4;
+
+// Each verb stores its action here; main() runs the one CLI11 selected.
+struct Dispatcher {
+  std::function<int()> action;
+  // Binds `fn` as the action of `cmd`.
+  void bind(CLI::App* cmd, std::function<int()> fn);
+};
+
+// Prints `error` compiler-style on stderr and returns the matching exit code.
+int fail(const Error& error);
+
+// Prints one JSON object on stdout (pretty, stable key order as inserted by nlohmann's ordered_json).
+void printJson(const nlohmann::ordered_json& object);
+
+// Writes an artifact atomically, refusing to overwrite any of `inputs`.
+Expected<void> writeArtifact(const std::string& path, const std::string& content,
+                             const std::vector<std::string>& inputs = {});
+
+// One registration function per tool, each in its own <tool>_commands.cpp.
+void registerPomdpCommands(CLI::App& app, Dispatcher& dispatcher);
+void registerCdlCommands(CLI::App& app, Dispatcher& dispatcher);      // cdl check|fmt|dot, cdlgen
+void registerVerifyCommands(CLI::App& app, Dispatcher& dispatcher);   // verify
+
+}  // namespace mforge::cli

@@ -1,0 +1,1 @@
+# Cross-tool integration tests.
