@@ -32,6 +32,10 @@ set(MFORGE_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH "Shared
 
 add_subdirectory(support)
 add_subdirectory(pomdp)
+add_subdirectory(runtime)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cdlgen/CMakeLists.txt)  # TEMP while cdlgen lands
+  add_subdirectory(cdlgen)
+endif()
 add_subdirectory(apps/mforge)
 if(MFORGE_BUILD_BENCH)
   add_subdirectory(bench)

@@ -1,1 +1,15 @@
 # Benchmarks and the scripts that regenerate docs/benchmarks/.
+
+# Benchmark models built in code (RockSample); header-and-source pairs live directly in bench/.
+add_library(mforge_bench_models STATIC rocksample.cpp)
+add_library(mforge::bench_models ALIAS mforge_bench_models)
+target_include_directories(mforge_bench_models PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(mforge_bench_models PUBLIC mforge::pomdp PRIVATE fmt::fmt)
+mforge_apply_common(mforge_bench_models)
+
+# rocksample_gen N K -o FILE.POMDP
+add_executable(rocksample_gen rocksample_gen.cpp)
+target_link_libraries(rocksample_gen PRIVATE mforge_bench_models mforge::pomdp mforge::support CLI11::CLI11)
+mforge_apply_common(rocksample_gen)
+
+mforge_add_test(bench_tests SOURCES tests/rocksample_test.cpp DEPS mforge_bench_models)

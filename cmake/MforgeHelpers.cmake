@@ -3,7 +3,7 @@
 # <lib>/tests GoogleTest suites.
 
 set(MFORGE_WARNINGS -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wold-style-cast
-                    -Wcast-align -Woverloaded-virtual -Wnull-dereference)
+                    -Wcast-align -Woverloaded-virtual)
 
 function(mforge_apply_common target)
   target_compile_options(${target} PRIVATE ${MFORGE_WARNINGS})

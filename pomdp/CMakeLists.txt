@@ -6,4 +6,4 @@ mforge_add_library(pomdp
   PRIVATE_DEPS SuiteSparse::UMFPACK nlohmann_json::nlohmann_json fmt::fmt)
 
 file(GLOB MFORGE_POMDP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
-mforge_add_test(pomdp_tests SOURCES ${MFORGE_POMDP_TESTS} DEPS mforge::pomdp nlohmann_json::nlohmann_json)
+mforge_add_test(pomdp_tests SOURCES ${MFORGE_POMDP_TESTS} tests/tiny_models.cpp DEPS mforge::pomdp nlohmann_json::nlohmann_json)

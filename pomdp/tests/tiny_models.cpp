@@ -1,5 +1,6 @@
 #include "tiny_models.hpp"
 
+#include <cmath>
 #include <random>
 
 namespace mforge::pomdp::testing {

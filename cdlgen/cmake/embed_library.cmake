@@ -1,0 +1,25 @@
+# Generates a C++ source holding the CDL standard library files as string literals, so the installed
+# mforge never needs the source tree. Invoked by cdlgen/CMakeLists.txt as `cmake -P` with
+#   -DOUT=<generated .cpp>  -DFILES=<;-separated list of library files>
+set(content "// Generated from cdlgen/lib/ by cdlgen/cmake/embed_library.cmake. Do not edit.\n")
+string(APPEND content "#include \"mforge/cdlgen/library.hpp\"\n\nnamespace mforge::cdl {\n\n")
+string(APPEND content "const std::vector<std::pair<std::string, std::string>>& embeddedLibrary() {\n")
+string(APPEND content "  static const std::vector<std::pair<std::string, std::string>> files = {\n")
+foreach(f IN LISTS FILES)
+  get_filename_component(name "${f}" NAME)
+  file(READ "${f}" text)
+  # Split into chunks: some compilers limit the length of one string literal.
+  string(LENGTH "${text}" len)
+  string(APPEND content "    {\"${name}\", std::string()")
+  set(pos 0)
+  while(pos LESS len)
+    string(SUBSTRING "${text}" ${pos} 4000 chunk)
+    string(APPEND content "\n        + R\"mforge_cdl(${chunk})mforge_cdl\"")
+    math(EXPR pos "${pos} + 4000")
+  endwhile()
+  string(APPEND content "},\n")
+endforeach()
+string(APPEND content "  };\n  return files;\n}\n\n}  // namespace mforge::cdl\n")
+file(WRITE "${OUT}.tmp" "${content}")
+file(COPY_FILE "${OUT}.tmp" "${OUT}" ONLY_IF_DIFFERENT)
+file(REMOVE "${OUT}.tmp")

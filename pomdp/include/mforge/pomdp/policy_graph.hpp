@@ -1,0 +1,80 @@
+// Policy graphs: closed finite-state controllers, the artifact MissionLab missions are made from.
+//
+// A node runs one action; after the action's observation arrives the controller moves to that
+// observation's successor. The graph is *closed*: every node has a successor for every observation
+// its action can produce (observations the action can never produce from any state keep -1).
+//
+// Pipeline (policyGraphFromSolution): the solver's alpha-vector records form a controller whose exact
+// value is at least the lower bound; minimise() drops unreachable nodes and merges bisimilar ones;
+// improve() runs point-based controller policy iteration (Hansen 1998, with backups at beliefs the
+// controller visits, as PBPI, Ji et al. 2007) that never lowers the value from b0, under a node budget.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mforge/pomdp/belief.hpp"
+#include "mforge/pomdp/model.hpp"
+#include "mforge/pomdp/solver.hpp"
+#include "mforge/support/error.hpp"
+
+namespace mforge::pomdp {
+
+struct PolicyNode {
+  int action = 0;
+  std::vector<int> successor;  // per observation; -1 when the action cannot produce it
+  friend bool operator==(const PolicyNode&, const PolicyNode&) = default;
+};
+
+struct PolicyGraph {
+  std::vector<PolicyNode> nodes;
+  int start = 0;
+
+  int size() const { return static_cast<int>(nodes.size()); }
+  friend bool operator==(const PolicyGraph&, const PolicyGraph&) = default;
+};
+
+// Observations action a can produce from some state (a column of O(a) with a non-zero).
+std::vector<std::vector<char>> possibleObservations(const Model& model);
+
+// Checks that the graph is closed and well formed for `model`: actions in range, a valid successor
+// for every possible observation, start in range. The error says which node and observation.
+Expected<void> checkClosed(const Model& model, const PolicyGraph& graph);
+
+// The controller recorded by the solver's backups, restricted to what `start_record` reaches.
+PolicyGraph graphFromRecords(const Model& model, const std::vector<ControllerRecord>& records, int start_record);
+
+// Drops nodes unreachable from the start, then merges bisimilar nodes (same action, successors in
+// the same classes: Moore's partition refinement). Node order: breadth-first from the start.
+PolicyGraph minimise(const Model& model, const PolicyGraph& graph);
+
+struct ImproveOptions {
+  int max_nodes = 0;            // 0 = no limit
+  int max_iterations = 50;
+  double time_limit_s = 10.0;   // 0 = no limit
+  int belief_depth = 25;        // depth of the controller's belief tree explored for backup points
+  int max_beliefs = 4000;       // belief points per iteration
+  Expected<void> validate() const;
+};
+
+struct ImproveSummary {
+  int iterations = 0;
+  double initial_value = 0.0;
+  double final_value = 0.0;
+  int nodes_before = 0;
+  int nodes_after = 0;
+};
+
+// Point-based policy iteration on the controller: evaluate exactly, back up at beliefs the controller
+// reaches, replace nodes a backup dominates pointwise, add nodes that improve a belief. Never lowers
+// the value at b0. With max_nodes, shrinks the graph to the budget first by redirecting edges of the
+// least-visited nodes (keeping the best-valued result).
+PolicyGraph improve(const Model& model, const PolicyGraph& graph, const ImproveOptions& options,
+                    ImproveSummary* summary = nullptr);
+
+// The full pipeline from a solution: record graph → minimise → improve; returns the best graph seen.
+PolicyGraph policyGraphFromSolution(const Model& model, const Solution& solution, const ImproveOptions& options,
+                                    ImproveSummary* summary = nullptr);
+
+}  // namespace mforge::pomdp

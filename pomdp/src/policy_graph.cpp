@@ -1,0 +1,485 @@
+// Policy graph construction, minimisation and point-based controller policy iteration.
+#include "mforge/pomdp/policy_graph.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <deque>
+#include <limits>
+#include <map>
+#include <unordered_set>
+
+#include <fmt/format.h>
+
+#include "mforge/pomdp/evaluate.hpp"
+
+namespace mforge::pomdp {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+int numObs(const Model& m) { return std::max(1, m.numObservations()); }
+
+double dotRow(const RowMatrix& V, int row, const Belief& b) {
+  const double* r = V.data() + static_cast<std::ptrdiff_t>(row) * V.cols();
+  double sum = 0.0;
+  for (std::size_t i = 0; i < b.index.size(); ++i) sum += b.prob[i] * r[b.index[i]];
+  return sum;
+}
+}  // namespace
+
+Expected<void> ImproveOptions::validate() const {
+  if (max_nodes < 0) return Error{ErrorCode::kUsage, "max nodes must be >= 0", {}};
+  if (max_iterations < 0) return Error{ErrorCode::kUsage, "max iterations must be >= 0", {}};
+  if (!(time_limit_s >= 0)) return Error{ErrorCode::kUsage, "improvement time limit must be >= 0", {}};
+  return {};
+}
+
+std::vector<std::vector<char>> possibleObservations(const Model& model) {
+  const int A = model.numActions(), O = numObs(model);
+  std::vector<std::vector<char>> possible(static_cast<std::size_t>(A), std::vector<char>(static_cast<std::size_t>(O), 0));
+  for (int a = 0; a < A; ++a) {
+    if (model.isMdp()) {
+      possible[a][0] = 1;
+      continue;
+    }
+    const SparseMatrix& Om = model.observation[a];
+    for (int k = 0; k < Om.outerSize(); ++k)
+      for (SparseMatrix::InnerIterator it(Om, k); it; ++it)
+        if (it.value() > 0.0) possible[a][it.col()] = 1;
+  }
+  return possible;
+}
+
+Expected<void> checkClosed(const Model& model, const PolicyGraph& graph) {
+  const int N = graph.size(), A = model.numActions(), O = numObs(model);
+  auto bad = [](std::string m) { return Error{ErrorCode::kBadInput, std::move(m), {}}; };
+  if (N == 0) return bad("policy graph has no nodes");
+  if (graph.start < 0 || graph.start >= N) return bad(fmt::format("start node {} is not a node", graph.start));
+  const auto possible = possibleObservations(model);
+  for (int n = 0; n < N; ++n) {
+    const PolicyNode& node = graph.nodes[n];
+    if (node.action < 0 || node.action >= A) return bad(fmt::format("node {}: action {} is out of range", n, node.action));
+    if (static_cast<int>(node.successor.size()) != O) {
+      return bad(fmt::format("node {}: {} successors, the model has {} observations", n, node.successor.size(), O));
+    }
+    for (int o = 0; o < O; ++o) {
+      const int s = node.successor[o];
+      if (possible[node.action][o] && (s < 0 || s >= N)) {
+        return bad(fmt::format("node {}: no successor for observation {}, which action {} can produce", n,
+                               model.isMdp() ? std::string("-") : model.observations[o], model.actions[node.action]));
+      }
+      if (s >= N) return bad(fmt::format("node {}: successor {} is not a node", n, s));
+    }
+  }
+  return {};
+}
+
+PolicyGraph graphFromRecords(const Model& model, const std::vector<ControllerRecord>& alphas, int start_alpha) {
+  const auto possible = possibleObservations(model);
+  const int O = numObs(model);
+  // Breadth-first from the start vector, numbering nodes in visit order.
+  std::vector<int> id(alphas.size(), -1);
+  std::deque<int> queue;
+  PolicyGraph g;
+  id[start_alpha] = 0;
+  queue.push_back(start_alpha);
+  std::vector<int> order;
+  while (!queue.empty()) {
+    int k = queue.front();
+    queue.pop_front();
+    order.push_back(k);
+    for (int o = 0; o < O; ++o) {
+      int s = alphas[k].successor[o];
+      if (!possible[alphas[k].action][o]) continue;
+      if (s < 0) s = alphas[k].action;  // blind vector of the same action (the solver's convention)
+      if (id[s] < 0) {
+        id[s] = static_cast<int>(order.size() + queue.size());
+        queue.push_back(s);
+      }
+    }
+  }
+  g.nodes.resize(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    const ControllerRecord& a = alphas[order[i]];
+    PolicyNode& node = g.nodes[i];
+    node.action = a.action;
+    node.successor.assign(static_cast<std::size_t>(O), -1);
+    for (int o = 0; o < O; ++o) {
+      if (!possible[a.action][o]) continue;
+      int s = a.successor[o] < 0 ? a.action : a.successor[o];
+      node.successor[o] = id[s];
+    }
+  }
+  g.start = 0;
+  return g;
+}
+
+PolicyGraph minimise(const Model& model, const PolicyGraph& graph) {
+  const int O = numObs(model);
+  const int N = graph.size();
+  // 1. Reachable nodes, breadth-first order.
+  std::vector<int> order, pos(static_cast<std::size_t>(N), -1);
+  std::deque<int> queue{graph.start};
+  pos[graph.start] = 0;
+  while (!queue.empty()) {
+    int n = queue.front();
+    queue.pop_front();
+    order.push_back(n);
+    for (int s : graph.nodes[n].successor) {
+      if (s >= 0 && pos[s] < 0) {
+        pos[s] = static_cast<int>(order.size() + queue.size());
+        queue.push_back(s);
+      }
+    }
+  }
+  // 2. Moore refinement: start from classes by action, split by successor classes until stable.
+  const int R = static_cast<int>(order.size());
+  std::vector<int> cls(static_cast<std::size_t>(R));
+  for (int i = 0; i < R; ++i) cls[i] = graph.nodes[order[i]].action;
+  int num_classes = -1;
+  while (true) {
+    std::map<std::vector<int>, int> signature_to_class;
+    std::vector<int> next(static_cast<std::size_t>(R));
+    for (int i = 0; i < R; ++i) {
+      const PolicyNode& node = graph.nodes[order[i]];
+      std::vector<int> sig;
+      sig.reserve(static_cast<std::size_t>(O) + 1);
+      sig.push_back(cls[i]);
+      for (int s : node.successor) sig.push_back(s < 0 ? -1 : cls[pos[s]]);
+      auto [it, inserted] = signature_to_class.emplace(std::move(sig), static_cast<int>(signature_to_class.size()));
+      next[i] = it->second;
+    }
+    const int count = static_cast<int>(signature_to_class.size());
+    cls.swap(next);
+    if (count == num_classes) break;
+    num_classes = count;
+  }
+  // 3. Number classes in breadth-first order of their first member, from the start.
+  std::vector<int> class_id(static_cast<std::size_t>(num_classes), -1);
+  std::vector<int> representative;
+  for (int i = 0; i < R; ++i) {
+    if (class_id[cls[i]] < 0) {
+      class_id[cls[i]] = static_cast<int>(representative.size());
+      representative.push_back(order[i]);
+    }
+  }
+  PolicyGraph out;
+  out.nodes.resize(representative.size());
+  for (std::size_t c = 0; c < representative.size(); ++c) {
+    const PolicyNode& node = graph.nodes[representative[c]];
+    out.nodes[c].action = node.action;
+    out.nodes[c].successor.resize(static_cast<std::size_t>(O));
+    for (int o = 0; o < O; ++o) {
+      int s = node.successor[o];
+      out.nodes[c].successor[o] = s < 0 ? -1 : class_id[cls[pos[s]]];
+    }
+  }
+  out.start = class_id[cls[0]];
+  // Re-run the BFS numbering so the start is node 0 and ids follow reachability.
+  {
+    std::vector<int> p2(out.nodes.size(), -1), ord2;
+    std::deque<int> q2{out.start};
+    p2[out.start] = 0;
+    while (!q2.empty()) {
+      int n = q2.front();
+      q2.pop_front();
+      ord2.push_back(n);
+      for (int s : out.nodes[n].successor)
+        if (s >= 0 && p2[s] < 0) {
+          p2[s] = static_cast<int>(ord2.size() + q2.size());
+          q2.push_back(s);
+        }
+    }
+    PolicyGraph renumbered;
+    renumbered.nodes.resize(ord2.size());
+    for (std::size_t i = 0; i < ord2.size(); ++i) {
+      renumbered.nodes[i] = out.nodes[ord2[i]];
+      for (int& s : renumbered.nodes[i].successor)
+        if (s >= 0) s = p2[s];
+    }
+    renumbered.start = 0;
+    out = std::move(renumbered);
+  }
+  return out;
+}
+
+namespace {
+
+// A belief the controller reaches, the node it is in there, and its discounted weight.
+struct Visit {
+  int node;
+  Belief belief;
+  double weight;
+};
+
+std::vector<Visit> controllerBeliefs(const Model& model, const PolicyGraph& g, int depth_limit, int max_beliefs,
+                                     BeliefUpdater& updater) {
+  std::vector<Visit> visits;
+  std::unordered_set<std::uint64_t> seen;
+  struct Item {
+    int node;
+    Belief belief;
+    double weight;
+    int depth;
+  };
+  std::deque<Item> queue;
+  queue.push_back({g.start, Belief::fromDense(model.initial_belief), 1.0, 0});
+  std::vector<Branch> branches;
+  while (!queue.empty() && static_cast<int>(visits.size()) < max_beliefs) {
+    Item it = std::move(queue.front());
+    queue.pop_front();
+    std::uint64_t key = it.belief.hash() * 1000003ull + static_cast<std::uint64_t>(it.node);
+    if (!seen.insert(key).second) continue;
+    visits.push_back({it.node, it.belief, it.weight});
+    if (it.depth >= depth_limit) continue;
+    updater.expand(it.belief, g.nodes[it.node].action, branches);
+    for (const Branch& br : branches) {
+      int next = model.isMdp() ? g.nodes[it.node].successor[0] : g.nodes[it.node].successor[br.observation];
+      if (next < 0) continue;
+      queue.push_back({next, br.belief, it.weight * br.probability * model.discount, it.depth + 1});
+    }
+  }
+  return visits;
+}
+
+struct Candidate {
+  int action = 0;
+  std::vector<int> successor;
+  double value = -std::numeric_limits<double>::infinity();
+};
+
+// Point-based backup at b using the controller's node values as the alpha set.
+Candidate backupAt(const Model& model, const RowMatrix& V, const Belief& b, BeliefUpdater& updater,
+                   const std::vector<std::vector<char>>& possible, int fallback_node) {
+  const int A = model.numActions(), O = numObs(model), N = static_cast<int>(V.rows());
+  Candidate best;
+  std::vector<Branch> branches;
+  for (int a = 0; a < A; ++a) {
+    double v = 0.0;
+    for (std::size_t i = 0; i < b.index.size(); ++i) v += b.prob[i] * model.reward(b.index[i], a);
+    updater.expand(b, a, branches);
+    std::vector<int> succ(static_cast<std::size_t>(O), -1);
+    double future = 0.0;
+    for (const Branch& br : branches) {
+      double bv = -std::numeric_limits<double>::infinity();
+      int arg = 0;
+      for (int j = 0; j < N; ++j) {
+        double x = dotRow(V, j, br.belief);
+        if (x > bv) {
+          bv = x;
+          arg = j;
+        }
+      }
+      future += br.probability * bv;
+      succ[br.observation] = arg;
+    }
+    v += model.discount * future;
+    if (v > best.value) {
+      best.value = v;
+      best.action = a;
+      best.successor = succ;
+    }
+  }
+  // Observations impossible from b but possible for the action elsewhere: keep the graph closed.
+  for (int o = 0; o < O; ++o)
+    if (possible[best.action][o] && best.successor[o] < 0) best.successor[o] = fallback_node;
+  return best;
+}
+
+// The value vector of a candidate node given the current node values V.
+Vector candidateVector(const Model& model, const RowMatrix& V, const Candidate& c) {
+  const int S = model.numStates();
+  Vector next = Vector::Zero(S);
+  for (int s2 = 0; s2 < S; ++s2) {
+    double x = 0.0;
+    if (model.isMdp()) {
+      x = V(c.successor[0], s2);
+    } else {
+      for (SparseMatrix::InnerIterator o(model.observation[c.action], s2); o; ++o) {
+        int k = c.successor[o.col()];
+        if (k >= 0) x += o.value() * V(k, s2);
+      }
+    }
+    next[s2] = x;
+  }
+  return model.reward.col(c.action) + model.discount * (model.transition[c.action] * next);
+}
+
+// Picks the start node maximising b0·V(n), then drops what it cannot reach.
+PolicyGraph restart(const Model& model, PolicyGraph g, const Eigen::MatrixXd& values) {
+  Vector scores = values * model.initial_belief;
+  int best = g.start;
+  for (int n = 0; n < g.size(); ++n)
+    if (scores[n] > scores[best] + 1e-12) best = n;
+  g.start = best;
+  return minimise(model, g);
+}
+
+// Shrinks g to at most k nodes: keeps the k most visited, redirects every edge into a dropped node to
+// the kept node that is best at the beliefs where the dropped node was visited.
+PolicyGraph shrink(const Model& model, const PolicyGraph& g, const RowMatrix& V, int k, BeliefUpdater& updater,
+                   const ImproveOptions& opt) {
+  const int N = g.size(), S = model.numStates();
+  auto visits = controllerBeliefs(model, g, opt.belief_depth, opt.max_beliefs, updater);
+  std::vector<double> weight(static_cast<std::size_t>(N), 0.0);
+  std::vector<Vector> mean_belief(static_cast<std::size_t>(N));
+  for (const Visit& v : visits) {
+    weight[v.node] += v.weight;
+    if (mean_belief[v.node].size() == 0) mean_belief[v.node] = Vector::Zero(S);
+    for (std::size_t i = 0; i < v.belief.size(); ++i) mean_belief[v.node][v.belief.index[i]] += v.weight * v.belief.prob[i];
+  }
+  std::vector<int> by_weight(static_cast<std::size_t>(N));
+  for (int n = 0; n < N; ++n) by_weight[n] = n;
+  std::stable_sort(by_weight.begin(), by_weight.end(), [&](int a, int b) {
+    if (a == g.start) return b != g.start;
+    if (b == g.start) return false;
+    return weight[a] > weight[b];
+  });
+  std::vector<char> kept(static_cast<std::size_t>(N), 0);
+  for (int i = 0; i < std::min(k, N); ++i) kept[by_weight[i]] = 1;
+  std::vector<int> replacement(static_cast<std::size_t>(N), -1);
+  for (int d = 0; d < N; ++d) {
+    if (kept[d]) {
+      replacement[d] = d;
+      continue;
+    }
+    Belief target = mean_belief[d].size() ? Belief::fromDense(mean_belief[d]) : Belief{};
+    double best = -std::numeric_limits<double>::infinity();
+    int arg = g.start;
+    for (int m = 0; m < N; ++m) {
+      if (!kept[m]) continue;
+      double x = target.empty() ? V.row(m).dot(V.row(d)) : dotRow(V, m, target);
+      if (target.empty()) {
+        // Never visited: pick the kept node closest in value (max-norm).
+        x = -(V.row(m) - V.row(d)).cwiseAbs().maxCoeff();
+      }
+      if (x > best) {
+        best = x;
+        arg = m;
+      }
+    }
+    replacement[d] = arg;
+  }
+  PolicyGraph out = g;
+  for (auto& node : out.nodes)
+    for (int& s : node.successor)
+      if (s >= 0) s = replacement[s];
+  return minimise(model, out);
+}
+
+}  // namespace
+
+PolicyGraph improve(const Model& model, const PolicyGraph& input, const ImproveOptions& opt, ImproveSummary* summary) {
+  const auto t0 = Clock::now();
+  auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  auto outOfTime = [&] { return opt.time_limit_s > 0 && elapsed() > opt.time_limit_s; };
+  const auto possible = possibleObservations(model);
+  BeliefUpdater updater(model);
+  PolicyGraph g = minimise(model, input);
+  ImproveSummary sum;
+  sum.nodes_before = g.size();
+  auto ev = evaluateExact(model, g);
+  if (!ev) {
+    if (summary) *summary = sum;
+    return g;
+  }
+  sum.initial_value = ev->start_value;
+  PolicyGraph best = g;
+  double best_value = ev->start_value;
+  const bool budget = opt.max_nodes > 0;
+  // Within the budget, the best graph so far; over budget, none yet.
+  PolicyGraph best_in_budget;
+  double best_in_budget_value = -std::numeric_limits<double>::infinity();
+  if (!budget || g.size() <= opt.max_nodes) {
+    best_in_budget = g;
+    best_in_budget_value = ev->start_value;
+  }
+  const double tol = 1e-9 * std::max(1.0, std::abs(ev->start_value));
+  int stalls = 0;
+  for (int iter = 0; iter < opt.max_iterations && !outOfTime(); ++iter) {
+    RowMatrix V = ev->values;
+    if (budget && g.size() > opt.max_nodes) {
+      g = shrink(model, g, V, opt.max_nodes, updater, opt);
+      auto e2 = evaluateExact(model, g);
+      if (!e2) break;
+      ev = std::move(e2);
+      g = restart(model, g, ev->values);
+      ev = evaluateExact(model, g);
+      if (!ev) break;
+      V = ev->values;
+    }
+    auto visits = controllerBeliefs(model, g, opt.belief_depth, opt.max_beliefs, updater);
+    // Heaviest beliefs first: they matter most for the value at b0.
+    std::stable_sort(visits.begin(), visits.end(), [](const Visit& a, const Visit& b) { return a.weight > b.weight; });
+    PolicyGraph next = g;
+    std::vector<char> replaced(static_cast<std::size_t>(g.size()), 0);
+    bool changed = false;
+    for (const Visit& v : visits) {
+      if (outOfTime()) break;
+      double current = -std::numeric_limits<double>::infinity();
+      for (int j = 0; j < g.size(); ++j) current = std::max(current, dotRow(V, j, v.belief));
+      Candidate c = backupAt(model, V, v.belief, updater, possible, v.node);
+      if (c.value <= current + tol) continue;
+      Vector nv = candidateVector(model, V, c);
+      // Hansen's rule: a backup that dominates a node pointwise replaces it (prefer the visited node).
+      int dominated = -1;
+      auto dominates = [&](int n) {
+        for (int s = 0; s < V.cols(); ++s)
+          if (nv[s] < V(n, s) - tol) return false;
+        return true;
+      };
+      if (!replaced[v.node] && dominates(v.node)) dominated = v.node;
+      for (int n = 0; dominated < 0 && n < g.size(); ++n)
+        if (!replaced[n] && dominates(n)) dominated = n;
+      if (dominated >= 0) {
+        next.nodes[dominated] = PolicyNode{c.action, c.successor};
+        replaced[dominated] = 1;
+        changed = true;
+      } else if (!budget || next.size() < opt.max_nodes) {
+        next.nodes.push_back(PolicyNode{c.action, c.successor});
+        changed = true;
+      }
+    }
+    if (!changed) break;
+    auto e2 = evaluateExact(model, next);
+    if (!e2) break;
+    next = restart(model, next, e2->values);
+    auto e3 = evaluateExact(model, next);
+    if (!e3) break;
+    sum.iterations = iter + 1;
+    if (e3->start_value < ev->start_value - tol) break;  // cannot happen in exact arithmetic; guard round-off
+    const bool gained = e3->start_value > ev->start_value + tol;
+    g = std::move(next);
+    ev = std::move(e3);
+    if (ev->start_value > best_value + tol || (ev->start_value >= best_value - tol && g.size() < best.size())) {
+      best = g;
+      best_value = ev->start_value;
+    }
+    if ((!budget || g.size() <= opt.max_nodes) && ev->start_value > best_in_budget_value + tol) {
+      best_in_budget = g;
+      best_in_budget_value = ev->start_value;
+    }
+    stalls = gained ? 0 : stalls + 1;
+    if (stalls >= 2) break;
+  }
+  PolicyGraph result = budget ? (best_in_budget.nodes.empty() ? g : best_in_budget) : best;
+  if (summary) {
+    auto final_ev = evaluateExact(model, result);
+    sum.final_value = final_ev ? final_ev->start_value : best_value;
+    sum.nodes_after = result.size();
+    *summary = sum;
+  }
+  return result;
+}
+
+PolicyGraph policyGraphFromSolution(const Model& model, const Solution& solution, const ImproveOptions& options,
+                                    ImproveSummary* summary) {
+  int start_alpha = 0;
+  lowerValue(solution.alphas, solution.start, &start_alpha);
+  PolicyGraph g = minimise(model, graphFromRecords(model, solution.records, solution.alpha_record[start_alpha]));
+  return improve(model, g, options, summary);
+}
+
+}  // namespace mforge::pomdp
