@@ -33,9 +33,7 @@ set(MFORGE_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH "Shared
 add_subdirectory(support)
 add_subdirectory(pomdp)
 add_subdirectory(runtime)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cdlgen/CMakeLists.txt)  # TEMP while cdlgen lands
-  add_subdirectory(cdlgen)
-endif()
+add_subdirectory(cdlgen)
 add_subdirectory(apps/mforge)
 if(MFORGE_BUILD_BENCH)
   add_subdirectory(bench)

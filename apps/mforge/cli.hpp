@@ -39,5 +39,6 @@ Expected<void> writeArtifact(const std::string& path, const std::string& content
 void registerPomdpCommands(CLI::App& app, Dispatcher& dispatcher);
 void registerCdlCommands(CLI::App& app, Dispatcher& dispatcher);      // cdl check|fmt|dot, cdlgen
 void registerVerifyCommands(CLI::App& app, Dispatcher& dispatcher);   // verify
+void registerCdlgenCommands(CLI::App& app, Dispatcher& dispatcher);   // cdlgen
 
 }  // namespace mforge::cli

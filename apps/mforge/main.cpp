@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   registerPomdpCommands(app, dispatcher);
   registerCdlCommands(app, dispatcher);
   registerVerifyCommands(app, dispatcher);
+  registerCdlgenCommands(app, dispatcher);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

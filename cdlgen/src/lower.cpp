@@ -300,12 +300,19 @@ class Lowerer {
 
   // GUI types named by push-ups inside an entity: {^Range_01 %move_to_location_gain}.
   void collectGuiTypes(const Expr& e, std::map<std::string, std::string>& out, int depth) {
+    std::set<std::string> seen;
+    collectGuiTypes(e, out, depth, seen);
+  }
+  void collectGuiTypes(const Expr& e, std::map<std::string, std::string>& out, int depth,
+                       std::set<std::string>& seen) {
     if (depth > kMaxDepth) return;
     if (e.kind == Expr::Kind::kPushUp && !e.push_name.empty() && !e.text.empty()) out.emplace(e.push_name, e.text);
+    if (e.kind == Expr::Kind::kRef && seen.insert(e.name).second)  // helpers ($GoalRelLoc) bind the types
+      if (const NamedDef* d = sym_.findNamed(e.name)) collectGuiTypes(d->expr, out, depth + 1, seen);
     for (const Link& l : e.args)
       for (const Expr& v : l.value) {
         if (l.pushed && v.kind == Expr::Kind::kPushUp && !v.text.empty() && v.push_name.empty()) out.emplace(l.name, v.text);
-        collectGuiTypes(v, out, depth + 1);
+        collectGuiTypes(v, out, depth + 1, seen);
       }
   }
 

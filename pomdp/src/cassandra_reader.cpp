@@ -645,7 +645,8 @@ class CassandraParser {
   }
 
   void addRule(int a, int s, int s2, int o, double v) {
-    rules_.push_back(RewardRule{a, s, s2, o, cost_ ? -v : v});
+    // `values: cost` negates; keep 0 as +0 so writers never have to spell a negative zero.
+    rules_.push_back(RewardRule{a, s, s2, o, cost_ && v != 0.0 ? -v : v});
   }
 
   void parseReward(const Token& stmt) {

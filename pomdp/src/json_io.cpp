@@ -39,7 +39,12 @@ void appendJsonString(std::string& out, const std::string& s) {
 }
 
 // JSON has no inf/nan; a model holding one is invalid anyway, so write null and let the reader reject it.
-std::string jsonNumber(double v) { return std::isfinite(v) ? formatDouble(v) : std::string("null"); }
+// A negative zero is spelled "-0.0": nlohmann reads "-0" as the integer 0 and would lose the sign.
+std::string jsonNumber(double v) {
+  if (!std::isfinite(v)) return "null";
+  if (v == 0.0 && std::signbit(v)) return "-0.0";
+  return formatDouble(v);
+}
 
 void appendNames(std::string& out, const char* key, const std::vector<std::string>& names) {
   out += fmt::format("  \"{}\": [", key);

@@ -7,6 +7,7 @@
 #include <deque>
 #include <limits>
 #include <map>
+#include <unordered_map>
 #include <unordered_set>
 
 #include <fmt/format.h>
@@ -20,6 +21,17 @@ using Clock = std::chrono::steady_clock;
 using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 int numObs(const Model& m) { return std::max(1, m.numObservations()); }
+
+struct SignatureHash {
+  std::size_t operator()(const std::vector<int>& v) const {
+    std::uint64_t h = 1469598103934665603ull;
+    for (int x : v) {
+      h ^= static_cast<std::uint64_t>(static_cast<std::uint32_t>(x));
+      h *= 1099511628211ull;
+    }
+    return static_cast<std::size_t>(h);
+  }
+};
 
 double dotRow(const RowMatrix& V, int row, const Belief& b) {
   const double* r = V.data() + static_cast<std::ptrdiff_t>(row) * V.cols();
@@ -140,7 +152,8 @@ PolicyGraph minimise(const Model& model, const PolicyGraph& graph) {
   for (int i = 0; i < R; ++i) cls[i] = graph.nodes[order[i]].action;
   int num_classes = -1;
   while (true) {
-    std::map<std::vector<int>, int> signature_to_class;
+    std::unordered_map<std::vector<int>, int, SignatureHash> signature_to_class;
+    signature_to_class.reserve(static_cast<std::size_t>(R));
     std::vector<int> next(static_cast<std::size_t>(R));
     for (int i = 0; i < R; ++i) {
       const PolicyNode& node = graph.nodes[order[i]];
@@ -474,12 +487,78 @@ PolicyGraph improve(const Model& model, const PolicyGraph& input, const ImproveO
   return result;
 }
 
+PolicyGraph graphFromWitnesses(const Model& model, const std::vector<AlphaVector>& alphas, int start_alpha) {
+  const auto possible = possibleObservations(model);
+  const int O = numObs(model), K = static_cast<int>(alphas.size());
+  BeliefUpdater updater(model);
+  std::vector<Branch> branches;
+  // Node of the blind vector of each action (the solver keeps them first), the fallback successor.
+  std::vector<int> blind(static_cast<std::size_t>(model.numActions()), -1);
+  for (int k = 0; k < K; ++k)
+    if (alphas[k].witness.empty() && blind[alphas[k].action] < 0) blind[alphas[k].action] = k;
+  PolicyGraph g;
+  g.nodes.resize(static_cast<std::size_t>(K));
+  for (int k = 0; k < K; ++k) {
+    const AlphaVector& a = alphas[k];
+    PolicyNode& node = g.nodes[k];
+    node.action = a.action;
+    node.successor.assign(static_cast<std::size_t>(O), -1);
+    if (a.witness.empty()) {
+      for (int o = 0; o < O; ++o)
+        if (possible[a.action][o]) node.successor[o] = k;
+      continue;
+    }
+    updater.expand(a.witness, a.action, branches);
+    for (const Branch& br : branches) {
+      int best = -1;
+      lowerValue(alphas, br.belief, &best);
+      node.successor[br.observation] = best;
+    }
+    for (int o = 0; o < O; ++o)
+      if (possible[a.action][o] && node.successor[o] < 0) node.successor[o] = blind[a.action] >= 0 ? blind[a.action] : k;
+  }
+  g.start = start_alpha;
+  return minimise(model, g);
+}
+
 PolicyGraph policyGraphFromSolution(const Model& model, const Solution& solution, const ImproveOptions& options,
                                     ImproveSummary* summary) {
   int start_alpha = 0;
   lowerValue(solution.alphas, solution.start, &start_alpha);
-  PolicyGraph g = minimise(model, graphFromRecords(model, solution.records, solution.alpha_record[start_alpha]));
-  return improve(model, g, options, summary);
+  // Two candidates: the witness controller (one node per live vector, successors re-chosen at the
+  // vector's witness belief: compact, value not guaranteed), improved by policy iteration; and the
+  // record controller (value ≥ the lower bound, but as large as the search history). The compact
+  // one wins unless the record one is better by more than options.compact_tolerance (relative).
+  const auto t0 = Clock::now();
+  ImproveOptions wit_options = options;
+  if (options.time_limit_s > 0) wit_options.time_limit_s = 0.7 * options.time_limit_s;
+  ImproveSummary s_wit;
+  PolicyGraph wit = improve(model, graphFromWitnesses(model, solution.alphas, start_alpha), wit_options, &s_wit);
+  if (summary) *summary = s_wit;
+
+  PolicyGraph rec = graphFromRecords(model, solution.records, solution.alpha_record[start_alpha]);
+  const bool small = rec.size() <= options.max_record_nodes;
+  if (small) rec = minimise(model, rec);
+  const bool rec_fits = options.max_nodes == 0 || rec.size() <= options.max_nodes;
+  const bool wit_fits = options.max_nodes == 0 || wit.size() <= options.max_nodes;
+  const double used = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (!rec_fits || (options.time_limit_s > 0 && used > options.time_limit_s)) return wit;
+  ImproveSummary s_rec;
+  if (small) {
+    ImproveOptions rec_options = options;
+    if (options.time_limit_s > 0) rec_options.time_limit_s = std::max(0.01, options.time_limit_s - used);
+    rec = improve(model, rec, rec_options, &s_rec);
+  } else {
+    auto ev = evaluateExact(model, rec);
+    if (!ev) return wit;
+    s_rec.initial_value = s_rec.final_value = ev->start_value;
+    s_rec.nodes_before = s_rec.nodes_after = rec.size();
+  }
+  const double scale = std::max(1e-12, std::abs(s_rec.final_value));
+  const bool take_rec = !wit_fits || s_rec.final_value > s_wit.final_value + options.compact_tolerance * scale ||
+                        (s_rec.final_value >= s_wit.final_value && rec.size() <= wit.size());
+  if (summary) *summary = take_rec ? s_rec : s_wit;
+  return take_rec ? rec : wit;
 }
 
 }  // namespace mforge::pomdp

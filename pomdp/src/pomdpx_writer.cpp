@@ -106,21 +106,27 @@ std::string writePomdpx(const Model& m) {
     out += "</Parameter></CondProb>\n</ObsFunction>\n";
   }
 
-  // The coarsest Func parents that still carry every rule: (action, state_0) when no rule names a
-  // next state or an observation.
-  const bool sa_only = m.full_reward.stateActionOnly();
-  out += "<RewardFunction>\n<Func><Var>reward</Var><Parent>";
-  out += sa_only ? "action state_0" : (pomdp ? "action state_0 state_1 obs" : "action state_0 state_1");
+  // The coarsest Func parents that still carry every rule: state_1 and obs only when some rule
+  // names a next state or an observation.
+  bool uses_next = false, uses_obs = false;
+  for (const RewardRule& r : m.full_reward.rules()) {
+    uses_next = uses_next || r.next_state != kAny;
+    uses_obs = uses_obs || r.observation != kAny;
+  }
+  uses_obs = uses_obs && pomdp;
+  out += "<RewardFunction>\n<Func><Var>reward</Var><Parent>action state_0";
+  if (uses_next) out += " state_1";
+  if (uses_obs) out += " obs";
   out += "</Parent><Parameter type=\"TBL\">\n";
   for (const RewardRule& r : m.full_reward.rules()) {
     std::string inst = fmt::format("{} {}", r.action == kAny ? "*" : ac(r.action), r.state == kAny ? "*" : st(r.state));
-    if (!sa_only) {
+    if (uses_next) {
       inst += ' ';
       inst += r.next_state == kAny ? "*" : st(r.next_state);
-      if (pomdp) {
-        inst += ' ';
-        inst += r.observation == kAny ? "*" : ob(r.observation);
-      }
+    }
+    if (uses_obs) {
+      inst += ' ';
+      inst += r.observation == kAny ? "*" : ob(r.observation);
     }
     entry(out, inst, "ValueTable", formatDouble(r.value));
   }

@@ -337,13 +337,17 @@ class Search {
       if (outOfTime()) { why = Termination::kTimeLimit; break; }
       if (outOfBackups()) { why = Termination::kBackupBudget; break; }
       if (gap >= last_gap - 1e-12 * std::max(1.0, std::abs(gap))) {
-        if (++stalled > 200) { why = Termination::kNoProgress; break; }
+        if (++stalled > 5000) { why = Termination::kNoProgress; break; }
       } else {
         stalled = 0;
       }
       last_gap = gap;
-      trial_eps_ = std::max(opt_.precision, opt_.trial_gap_fraction * gap);
+      // A trial that cannot descend (every child already within the threshold) would repeat
+      // forever: tighten the threshold until it can, and relax it again once the gap moves.
+      trial_eps_ = std::max(opt_.precision, opt_.trial_gap_fraction * gap) * tighten_;
+      max_reached_depth_ = 0;
       explore(root_, 0);
+      tighten_ = max_reached_depth_ == 0 ? std::max(1e-6, 0.5 * tighten_) : std::min(1.0, 2.0 * tighten_);
       ++trials_;
       maybePrune();
       recordLower();
@@ -472,6 +476,7 @@ class Search {
 
   void explore(const Belief& b, int depth) {
     if (outOfTime() || outOfBackups()) return;
+    max_reached_depth_ = std::max(max_reached_depth_, depth);
     Expansion ex;
     expandAll(b, ex);
     std::vector<double> q;
@@ -526,6 +531,8 @@ class Search {
   Belief root_;
   double root_upper_ = std::numeric_limits<double>::infinity();
   double trial_eps_ = 0.0;
+  double tighten_ = 1.0;
+  int max_reached_depth_ = 0;
   int max_depth_ = 100;
   std::int64_t backups_ = 0;
   std::int64_t trials_ = 0;

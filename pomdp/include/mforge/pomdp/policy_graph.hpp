@@ -55,6 +55,11 @@ struct ImproveOptions {
   double time_limit_s = 10.0;   // 0 = no limit
   int belief_depth = 25;        // depth of the controller's belief tree explored for backup points
   int max_beliefs = 4000;       // belief points per iteration
+  // policyGraphFromSolution prefers the compact controller unless the larger one is better by more
+  // than this fraction of its value.
+  double compact_tolerance = 1e-4;
+  // Record controllers larger than this are evaluated but neither minimised nor improved.
+  int max_record_nodes = 5000;
   Expected<void> validate() const;
 };
 
@@ -72,6 +77,9 @@ struct ImproveSummary {
 // least-visited nodes (keeping the best-valued result).
 PolicyGraph improve(const Model& model, const PolicyGraph& graph, const ImproveOptions& options,
                     ImproveSummary* summary = nullptr);
+
+// One node per live alpha vector; successor(o) = the best vector at τ(witness, a, o). Compact.
+PolicyGraph graphFromWitnesses(const Model& model, const std::vector<AlphaVector>& alphas, int start_alpha);
 
 // The full pipeline from a solution: record graph → minimise → improve; returns the best graph seen.
 PolicyGraph policyGraphFromSolution(const Model& model, const Solution& solution, const ImproveOptions& options,
