@@ -39,8 +39,9 @@ struct Behavior {
 
 class Lowerer {
  public:
-  Lowerer(const File& file, const SymbolTable& symbols, std::vector<Warning>* warnings)
-      : file_(file), sym_(symbols), warnings_(warnings) {}
+  Lowerer(const File& file, const SymbolTable& symbols, std::vector<Warning>* warnings,
+          const LowerOptions& options)
+      : file_(file), sym_(symbols), warnings_(warnings), opt_(options) {}
 
   runtime::Mission run() {
     runtime::Mission m;
@@ -370,6 +371,7 @@ class Lowerer {
           b.params = merge(defaults, overrides, {});
           return b;
         }
+        if (opt_.lenient) return unresolved(e, overrides);
         fail(e.name_where, "undefined name '" + e.name + "'");
       }
       case Expr::Kind::kGroup: {
@@ -401,6 +403,7 @@ class Lowerer {
             (void)d;
             return resolve(ref, depth + 1, overrides, outer);
           }
+          if (opt_.lenient) return unresolved(e, overrides);
           fail(e.name_where, "unknown agent class '" + e.name + "'");
         }
         b.entity = e.name;
@@ -422,6 +425,15 @@ class Lowerer {
       default:
         fail(e.where, "expected an assemblage, a trigger or a group");
     }
+  }
+
+  // Lenient mode: a name that resolves to nothing keeps its name and the mission's overrides.
+  static Behavior unresolved(const Expr& e, const ParamSet& overrides) {
+    Behavior b;
+    b.entity = e.name;
+    b.label = e.label;
+    b.params = sorted(overrides.items);
+    return b;
   }
 
   // Walks every agent the mission wires itself (not the libraries' definitions).
@@ -488,7 +500,8 @@ class Lowerer {
     for (const Link& l : e.args) {
       if (!l.is_link || l.name != "society") continue;
       if (!l.has_index) fail(l.where, "society entry without a state name (`society[STATE] = ...`)");
-      if (!names.insert(l.index).second) fail(l.where, "state '" + l.index + "' is defined twice");
+      if (!names.insert(l.index).second && !opt_.lenient)
+        fail(l.where, "state '" + l.index + "' is defined twice");
       runtime::State s;
       s.name = l.index;
       s.label = l.label;
@@ -507,7 +520,7 @@ class Lowerer {
       if (b.coordinator) s.coordinator.push_back(lowerCoordinator(*b.coordinator, depth + 1));
       f.states.push_back(std::move(s));
     }
-    if (!names.count("Start"))
+    if (!names.count("Start") && !opt_.lenient)
       fail(e.where, "FSA" + (f.name.empty() ? std::string() : " '" + f.name + "'") + " has no state named 'Start'");
     for (const Link& l : e.args) {
       if (!l.is_link) {
@@ -521,8 +534,8 @@ class Lowerer {
       if (!l.has_index) fail(l.where, "rule without a state name (`rules[STATE] = if [...] goto S`)");
       const Expr& v = l.value[0];
       if (v.kind != Expr::Kind::kRule) fail(v.where, "expected `if [ ... ] goto STATE` for rules[" + l.index + "]");
-      if (!names.count(l.index)) fail(l.where, "rule of undefined state '" + l.index + "'");
-      if (!names.count(v.name)) fail(v.name_where, "rule goes to undefined state '" + v.name + "'");
+      if (!names.count(l.index) && !opt_.lenient) fail(l.where, "rule of undefined state '" + l.index + "'");
+      if (!names.count(v.name) && !opt_.lenient) fail(v.name_where, "rule goes to undefined state '" + v.name + "'");
       runtime::Rule r;
       r.from = l.index;
       r.to = v.name;
@@ -589,13 +602,19 @@ class Lowerer {
   const File& file_;
   const SymbolTable& sym_;
   std::vector<Warning>* warnings_;
+  LowerOptions opt_;
 };
 
 }  // namespace
 
 Expected<runtime::Mission> lowerMission(const File& file, const SymbolTable& symbols, std::vector<Warning>* warnings) {
+  return lowerMission(file, symbols, warnings, LowerOptions{});
+}
+
+Expected<runtime::Mission> lowerMission(const File& file, const SymbolTable& symbols, std::vector<Warning>* warnings,
+                                        const LowerOptions& options) {
   try {
-    return Lowerer(file, symbols, warnings).run();
+    return Lowerer(file, symbols, warnings, options).run();
   } catch (const InputError& e) {
     return e.error;
   }

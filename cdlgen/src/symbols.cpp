@@ -44,6 +44,13 @@ bool SymbolTable::hasType(const std::string& name) const { return pick(types_, n
 const ClassDef* SymbolTable::findClass(const std::string& name) const { return pick(classes_, name); }
 const NamedDef* SymbolTable::findNamed(const std::string& name) const { return pick(named_, name); }
 
+std::vector<const NamedDef*> SymbolTable::visibleNamed() const {
+  std::vector<const NamedDef*> out;
+  for (const auto& entry : named_)
+    if (const NamedDef* d = pick(named_, entry.first)) out.push_back(d);
+  return out;
+}
+
 void addBuiltins(SymbolTable& symbols) {
   for (const char* t : {"number", "string", "direction", "location", "void", "boolean", "expression",
                         "member", "commands", "UTM"})

@@ -81,7 +81,8 @@ Expected<void> solvePart(const PairSystem& sys, const std::vector<std::size_t>& 
 
   Vector sol;
   bool solved = false;
-  if (static_cast<std::size_t>(n) <= opt.max_direct_unknowns) {
+  if (opt.method != ExactOptions::Method::kIterative &&
+      (opt.method == ExactOptions::Method::kDirect || static_cast<std::size_t>(n) <= opt.max_direct_unknowns)) {
     Eigen::UmfPackLU<Eigen::SparseMatrix<double, Eigen::ColMajor, int>> lu;
     lu.compute(A);
     if (lu.info() == Eigen::Success) {
@@ -94,6 +95,7 @@ Expected<void> solvePart(const PairSystem& sys, const std::vector<std::size_t>& 
     // Gauss–Seidel on the row-major copy: a contraction with factor γ in the max norm.
     Eigen::SparseMatrix<double, Eigen::RowMajor, int> R = A;
     sol = Vector::Zero(n);
+    for (long i = 0; i < n; ++i) sol[i] = x[static_cast<long>(part[i])];  // warm start (zero if none)
     const double scale = std::max(1.0, rhs.cwiseAbs().maxCoeff() / std::max(1e-12, 1.0 - gamma));
     for (int sweep = 0; sweep < 100000; ++sweep) {
       double change = 0.0;
@@ -168,6 +170,11 @@ Expected<ExactValue> evaluateExact(const Model& model, const PolicyGraph& graph,
   ExactValue result;
   result.reachable_pairs = part1.size();
   Vector x = Vector::Zero(static_cast<long>(N * S));
+  if (options.initial != nullptr && options.initial->cols() == static_cast<long>(S)) {
+    const long rows = std::min<long>(options.initial->rows(), static_cast<long>(N));
+    for (long n = 0; n < rows; ++n)
+      for (std::size_t s = 0; s < S; ++s) x[static_cast<long>(n * S + s)] = (*options.initial)(n, static_cast<long>(s));
+  }
   if (auto r = solvePart(sys, part1, x, options, result.method); !r) return r.error();
   std::size_t unknowns = part1.size();
   if (options.full_vectors) {

@@ -128,7 +128,7 @@ PolicyGraph graphFromRecords(const Model& model, const std::vector<ControllerRec
   return g;
 }
 
-PolicyGraph minimise(const Model& model, const PolicyGraph& graph) {
+PolicyGraph minimise(const Model& model, const PolicyGraph& graph, std::vector<int>* rep_out) {
   const int O = numObs(model);
   const int N = graph.size();
   // 1. Reachable nodes, breadth-first order.
@@ -214,6 +214,10 @@ PolicyGraph minimise(const Model& model, const PolicyGraph& graph) {
     }
     renumbered.start = 0;
     out = std::move(renumbered);
+    if (rep_out) {
+      rep_out->resize(ord2.size());
+      for (std::size_t i = 0; i < ord2.size(); ++i) (*rep_out)[i] = representative[ord2[i]];
+    }
   }
   return out;
 }
@@ -320,16 +324,6 @@ Vector candidateVector(const Model& model, const RowMatrix& V, const Candidate& 
   return model.reward.col(c.action) + model.discount * (model.transition[c.action] * next);
 }
 
-// Picks the start node maximising b0·V(n), then drops what it cannot reach.
-PolicyGraph restart(const Model& model, PolicyGraph g, const Eigen::MatrixXd& values) {
-  Vector scores = values * model.initial_belief;
-  int best = g.start;
-  for (int n = 0; n < g.size(); ++n)
-    if (scores[n] > scores[best] + 1e-12) best = n;
-  g.start = best;
-  return minimise(model, g);
-}
-
 // Shrinks g to at most k nodes: keeps the k most visited, redirects every edge into a dropped node to
 // the kept node that is best at the beliefs where the dropped node was visited.
 PolicyGraph shrink(const Model& model, const PolicyGraph& g, const RowMatrix& V, int k, BeliefUpdater& updater,
@@ -384,106 +378,144 @@ PolicyGraph shrink(const Model& model, const PolicyGraph& g, const RowMatrix& V,
 
 }  // namespace
 
+namespace {
+
+// Gauss–Seidel policy evaluation warm-started from `guess`: cheap between improvement steps.
+Expected<Eigen::MatrixXd> evaluateIterative(const Model& model, const PolicyGraph& g, const Eigen::MatrixXd& guess) {
+  ExactOptions eo;
+  eo.method = ExactOptions::Method::kIterative;
+  eo.tolerance = 1e-10;
+  eo.initial = &guess;
+  auto ev = evaluateExact(model, g, eo);
+  if (!ev) return ev.error();
+  return std::move(ev->values);
+}
+
+double startValue(const Model& model, const PolicyGraph& g, const Eigen::MatrixXd& V) {
+  return model.initial_belief.dot(V.row(g.start).transpose());
+}
+
+// Moves the start to the node best at b0 and drops what it cannot reach; V follows the nodes.
+void restart(const Model& model, PolicyGraph& g, Eigen::MatrixXd& V) {
+  Vector scores = V * model.initial_belief;
+  int best = g.start;
+  for (int n = 0; n < g.size(); ++n)
+    if (scores[n] > scores[best] + 1e-12) best = n;
+  g.start = best;
+  std::vector<int> rep;
+  g = minimise(model, g, &rep);
+  Eigen::MatrixXd W(static_cast<long>(rep.size()), V.cols());
+  for (std::size_t i = 0; i < rep.size(); ++i) W.row(static_cast<long>(i)) = V.row(rep[i]);
+  V.swap(W);
+}
+
+}  // namespace
+
 PolicyGraph improve(const Model& model, const PolicyGraph& input, const ImproveOptions& opt, ImproveSummary* summary) {
   const auto t0 = Clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
   auto outOfTime = [&] { return opt.time_limit_s > 0 && elapsed() > opt.time_limit_s; };
   const auto possible = possibleObservations(model);
   BeliefUpdater updater(model);
-  PolicyGraph g = minimise(model, input);
   ImproveSummary sum;
+  std::vector<int> rep;
+  PolicyGraph g = minimise(model, input, &rep);
   sum.nodes_before = g.size();
-  auto ev = evaluateExact(model, g);
-  if (!ev) {
+  auto first = evaluateIterative(model, g, Eigen::MatrixXd());
+  if (!first) {
     if (summary) *summary = sum;
     return g;
   }
-  sum.initial_value = ev->start_value;
-  PolicyGraph best = g;
-  double best_value = ev->start_value;
+  Eigen::MatrixXd V = std::move(*first);
+  sum.initial_value = startValue(model, g, V);
   const bool budget = opt.max_nodes > 0;
-  // Within the budget, the best graph so far; over budget, none yet.
+  PolicyGraph best = g;
+  double best_value = sum.initial_value;
   PolicyGraph best_in_budget;
   double best_in_budget_value = -std::numeric_limits<double>::infinity();
   if (!budget || g.size() <= opt.max_nodes) {
     best_in_budget = g;
-    best_in_budget_value = ev->start_value;
+    best_in_budget_value = sum.initial_value;
   }
-  const double tol = 1e-9 * std::max(1.0, std::abs(ev->start_value));
+  const double tol = 1e-9 * std::max(1.0, std::abs(sum.initial_value));
   int stalls = 0;
   for (int iter = 0; iter < opt.max_iterations && !outOfTime(); ++iter) {
-    RowMatrix V = ev->values;
     if (budget && g.size() > opt.max_nodes) {
-      g = shrink(model, g, V, opt.max_nodes, updater, opt);
-      auto e2 = evaluateExact(model, g);
+      RowMatrix Vr = V;
+      g = shrink(model, g, Vr, opt.max_nodes, updater, opt);
+      auto e2 = evaluateIterative(model, g, Eigen::MatrixXd());
       if (!e2) break;
-      ev = std::move(e2);
-      g = restart(model, g, ev->values);
-      ev = evaluateExact(model, g);
-      if (!ev) break;
-      V = ev->values;
+      V = std::move(*e2);
+      restart(model, g, V);
     }
+    const double current_value = startValue(model, g, V);
+    RowMatrix Vr = V;
     auto visits = controllerBeliefs(model, g, opt.belief_depth, opt.max_beliefs, updater);
     // Heaviest beliefs first: they matter most for the value at b0.
     std::stable_sort(visits.begin(), visits.end(), [](const Visit& a, const Visit& b) { return a.weight > b.weight; });
     PolicyGraph next = g;
+    Eigen::MatrixXd guess = V;
     std::vector<char> replaced(static_cast<std::size_t>(g.size()), 0);
+    std::vector<Vector> added;
     bool changed = false;
     for (const Visit& v : visits) {
       if (outOfTime()) break;
       double current = -std::numeric_limits<double>::infinity();
-      for (int j = 0; j < g.size(); ++j) current = std::max(current, dotRow(V, j, v.belief));
-      Candidate c = backupAt(model, V, v.belief, updater, possible, v.node);
+      for (int j = 0; j < g.size(); ++j) current = std::max(current, dotRow(Vr, j, v.belief));
+      Candidate c = backupAt(model, Vr, v.belief, updater, possible, v.node);
       if (c.value <= current + tol) continue;
-      Vector nv = candidateVector(model, V, c);
+      Vector nv = candidateVector(model, Vr, c);
       // Hansen's rule: a backup that dominates a node pointwise replaces it (prefer the visited node).
-      int dominated = -1;
       auto dominates = [&](int n) {
-        for (int s = 0; s < V.cols(); ++s)
-          if (nv[s] < V(n, s) - tol) return false;
+        for (int s = 0; s < Vr.cols(); ++s)
+          if (nv[s] < Vr(n, s) - tol) return false;
         return true;
       };
+      int dominated = -1;
       if (!replaced[v.node] && dominates(v.node)) dominated = v.node;
       for (int n = 0; dominated < 0 && n < g.size(); ++n)
         if (!replaced[n] && dominates(n)) dominated = n;
       if (dominated >= 0) {
         next.nodes[dominated] = PolicyNode{c.action, c.successor};
+        guess.row(dominated) = nv.transpose();
         replaced[dominated] = 1;
         changed = true;
       } else if (!budget || next.size() < opt.max_nodes) {
         next.nodes.push_back(PolicyNode{c.action, c.successor});
+        added.push_back(std::move(nv));
         changed = true;
       }
     }
     if (!changed) break;
-    auto e2 = evaluateExact(model, next);
+    Eigen::MatrixXd full_guess(next.size(), V.cols());
+    full_guess.topRows(guess.rows()) = guess;
+    for (std::size_t k = 0; k < added.size(); ++k) full_guess.row(guess.rows() + static_cast<long>(k)) = added[k].transpose();
+    auto e2 = evaluateIterative(model, next, full_guess);
     if (!e2) break;
-    next = restart(model, next, e2->values);
-    auto e3 = evaluateExact(model, next);
-    if (!e3) break;
+    Eigen::MatrixXd Vn = std::move(*e2);
+    restart(model, next, Vn);
+    const double value = startValue(model, next, Vn);
     sum.iterations = iter + 1;
-    if (e3->start_value < ev->start_value - tol) break;  // cannot happen in exact arithmetic; guard round-off
-    const bool gained = e3->start_value > ev->start_value + tol;
+    if (value < current_value - tol) break;  // cannot happen in exact arithmetic; guards round-off
+    const bool gained = value > current_value + tol;
     g = std::move(next);
-    ev = std::move(e3);
-    if (ev->start_value > best_value + tol || (ev->start_value >= best_value - tol && g.size() < best.size())) {
+    V = std::move(Vn);
+    if (value > best_value + tol || (value >= best_value - tol && g.size() < best.size())) {
       best = g;
-      best_value = ev->start_value;
+      best_value = value;
     }
-    if ((!budget || g.size() <= opt.max_nodes) && ev->start_value > best_in_budget_value + tol) {
+    if ((!budget || g.size() <= opt.max_nodes) && value > best_in_budget_value + tol) {
       best_in_budget = g;
-      best_in_budget_value = ev->start_value;
+      best_in_budget_value = value;
     }
     stalls = gained ? 0 : stalls + 1;
     if (stalls >= 2) break;
   }
-  PolicyGraph result = budget ? (best_in_budget.nodes.empty() ? g : best_in_budget) : best;
-  if (summary) {
-    auto final_ev = evaluateExact(model, result);
-    sum.final_value = final_ev ? final_ev->start_value : best_value;
-    sum.nodes_after = result.size();
-    *summary = sum;
-  }
+  const bool use_budget = budget && !best_in_budget.nodes.empty();
+  PolicyGraph result = use_budget ? best_in_budget : (budget ? g : best);
+  sum.final_value = use_budget ? best_in_budget_value : (budget ? startValue(model, g, V) : best_value);
+  sum.nodes_after = result.size();
+  if (summary) *summary = sum;
   return result;
 }
 

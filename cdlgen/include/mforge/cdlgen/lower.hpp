@@ -17,4 +17,16 @@ namespace mforge::cdl {
 Expected<runtime::Mission> lowerMission(const File& file, const SymbolTable& symbols,
                                         std::vector<Warning>* warnings = nullptr);
 
+struct LowerOptions {
+  // Lenient lowering, for `mforge verify`, which reports these problems itself as diagnostics:
+  // an FSA without `Start`, a state defined twice (both kept, in file order), rules of / to
+  // undefined states (kept), and a state or trigger naming no known entity (kept with its name as
+  // `assemblage` / `trigger`, an empty `defined_in`, and the mission's overrides as parameters;
+  // such a mission parses only with ParseOptions::resolve_names off). Other errors still fail.
+  bool lenient = false;
+};
+
+Expected<runtime::Mission> lowerMission(const File& file, const SymbolTable& symbols,
+                                        std::vector<Warning>* warnings, const LowerOptions& options);
+
 }  // namespace mforge::cdl

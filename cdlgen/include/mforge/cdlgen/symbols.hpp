@@ -65,6 +65,10 @@ class SymbolTable {
   const ClassDef* findClass(const std::string& name) const;
   const NamedDef* findNamed(const std::string& name) const;
 
+  // Every named definition visible under the current architecture, sorted by name (for "did you
+  // mean" suggestions).
+  std::vector<const NamedDef*> visibleNamed() const;
+
   std::size_t classCount() const { return classes_.size(); }
   std::size_t namedCount() const { return named_.size(); }
 

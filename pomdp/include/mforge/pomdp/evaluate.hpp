@@ -27,9 +27,15 @@ struct ExactValue {
 };
 
 struct ExactOptions {
+  enum class Method { kAuto, kDirect, kIterative };
+  // kAuto: UMFPACK up to max_direct_unknowns per part, Gauss–Seidel beyond (or if LU fails).
+  // kIterative: Gauss–Seidel only, warm-started from `initial` when given (|N|×|S|, rows of nodes
+  // that have no estimate may be zero): what policy iteration uses between exact reports.
+  Method method = Method::kAuto;
   std::size_t max_direct_unknowns = 3'000'000;
-  double tolerance = 1e-10;   // relative, for the iterative fallback
+  double tolerance = 1e-11;   // relative change per sweep at which Gauss–Seidel stops
   bool full_vectors = true;   // also solve the pairs the start cannot reach
+  const Eigen::MatrixXd* initial = nullptr;
 };
 
 Expected<ExactValue> evaluateExact(const Model& model, const PolicyGraph& graph, const ExactOptions& options = {});

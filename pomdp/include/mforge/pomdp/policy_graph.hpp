@@ -47,7 +47,9 @@ PolicyGraph graphFromRecords(const Model& model, const std::vector<ControllerRec
 
 // Drops nodes unreachable from the start, then merges bisimilar nodes (same action, successors in
 // the same classes: Moore's partition refinement). Node order: breadth-first from the start.
-PolicyGraph minimise(const Model& model, const PolicyGraph& graph);
+// When `representative` is given, it receives for each new node the old node it came from (its
+// value vector is that node's: bisimilar nodes have equal values).
+PolicyGraph minimise(const Model& model, const PolicyGraph& graph, std::vector<int>* representative = nullptr);
 
 struct ImproveOptions {
   int max_nodes = 0;            // 0 = no limit
