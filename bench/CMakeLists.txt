@@ -13,3 +13,9 @@ target_link_libraries(rocksample_gen PRIVATE mforge_bench_models mforge::pomdp m
 mforge_apply_common(rocksample_gen)
 
 mforge_add_test(bench_tests SOURCES tests/rocksample_test.cpp DEPS mforge_bench_models)
+
+# verify_bench: mforge verify on a generated 1000-state mission (docs/benchmarks/verify.md).
+add_executable(verify_bench verify_bench.cpp)
+target_include_directories(verify_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(verify_bench PRIVATE mforge::verify mforge::cdlgen fmt::fmt benchmark::benchmark)
+mforge_apply_common(verify_bench)

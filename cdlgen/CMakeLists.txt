@@ -1,5 +1,6 @@
 # cdlgen: the CDL front end (lexer, parser with library loading, lowering to the runtime's mission
-# IR), the CDL writer, Graphviz export, and mforge's own standard CDL library (lib/, embedded).
+# IR), the CDL writer, Graphviz export, policy graph -> mission generation (binding files), and
+# mforge's own standard CDL library (lib/, embedded).
 file(GLOB MFORGE_CDL_LIBRARY_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lib/*)
 set(MFORGE_CDL_EMBEDDED ${CMAKE_CURRENT_BINARY_DIR}/embedded_library.cpp)
 add_custom_command(
@@ -20,8 +21,10 @@ mforge_add_library(cdlgen
     src/frontend.cpp
     src/writer.cpp
     src/dot.cpp
+    src/binding.cpp
+    src/generate.cpp
     ${MFORGE_CDL_EMBEDDED}
-  PUBLIC_DEPS mforge::support mforge::runtime_ir)
+  PUBLIC_DEPS mforge::support mforge::runtime_ir mforge::pomdp)
 
 file(GLOB MFORGE_CDLGEN_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
 if(MFORGE_CDLGEN_TESTS)

@@ -453,6 +453,18 @@ PolicyGraph improve(const Model& model, const PolicyGraph& input, const ImproveO
     auto visits = controllerBeliefs(model, g, opt.belief_depth, opt.max_beliefs, updater);
     // Heaviest beliefs first: they matter most for the value at b0.
     std::stable_sort(visits.begin(), visits.end(), [](const Visit& a, const Visit& b) { return a.weight > b.weight; });
+    for (const Belief& b : opt.extra_beliefs) {
+      int node = 0;
+      double bv = -std::numeric_limits<double>::infinity();
+      for (int j = 0; j < g.size(); ++j) {
+        double x = dotRow(Vr, j, b);
+        if (x > bv) {
+          bv = x;
+          node = j;
+        }
+      }
+      visits.push_back({node, b, 0.0});
+    }
     PolicyGraph next = g;
     Eigen::MatrixXd guess = V;
     std::vector<char> replaced(static_cast<std::size_t>(g.size()), 0);
@@ -553,44 +565,110 @@ PolicyGraph graphFromWitnesses(const Model& model, const std::vector<AlphaVector
   return minimise(model, g);
 }
 
+PolicyGraph mergeByValue(const Model& model, const PolicyGraph& g, const Eigen::MatrixXd& V, double delta) {
+  const int N = g.size();
+  std::vector<int> rep(static_cast<std::size_t>(N), -1);
+  std::vector<std::vector<int>> reps_by_action(static_cast<std::size_t>(model.numActions()));
+  const RowMatrix Vr = V;
+  const long S = Vr.cols();
+  auto close = [&](int a, int b) {
+    const double* x = Vr.data() + static_cast<std::ptrdiff_t>(a) * S;
+    const double* y = Vr.data() + static_cast<std::ptrdiff_t>(b) * S;
+    for (long s = 0; s < S; ++s)
+      if (std::abs(x[s] - y[s]) > delta) return false;
+    return true;
+  };
+  // The start node is always its own representative, so it keeps its exact behavior.
+  std::vector<int> order{g.start};
+  for (int n = 0; n < N; ++n)
+    if (n != g.start) order.push_back(n);
+  for (int n : order) {
+    auto& reps = reps_by_action[g.nodes[n].action];
+    for (int m : reps)
+      if (close(n, m)) {
+        rep[n] = m;
+        break;
+      }
+    if (rep[n] < 0) {
+      rep[n] = n;
+      reps.push_back(n);
+    }
+  }
+  PolicyGraph out = g;
+  for (auto& node : out.nodes)
+    for (int& s : node.successor)
+      if (s >= 0) s = rep[s];
+  return minimise(model, out);
+}
+
 PolicyGraph policyGraphFromSolution(const Model& model, const Solution& solution, const ImproveOptions& options,
                                     ImproveSummary* summary) {
+  const auto t0 = Clock::now();
+  auto used = [&] { return std::chrono::duration<double>(Clock::now() - t0).count(); };
+  auto outOfTime = [&] { return options.time_limit_s > 0 && used() > options.time_limit_s; };
   int start_alpha = 0;
   lowerValue(solution.alphas, solution.start, &start_alpha);
-  // Two candidates: the witness controller (one node per live vector, successors re-chosen at the
-  // vector's witness belief: compact, value not guaranteed), improved by policy iteration; and the
-  // record controller (value ≥ the lower bound, but as large as the search history). The compact
-  // one wins unless the record one is better by more than options.compact_tolerance (relative).
-  const auto t0 = Clock::now();
-  ImproveOptions wit_options = options;
-  if (options.time_limit_s > 0) wit_options.time_limit_s = 0.7 * options.time_limit_s;
-  ImproveSummary s_wit;
-  PolicyGraph wit = improve(model, graphFromWitnesses(model, solution.alphas, start_alpha), wit_options, &s_wit);
-  if (summary) *summary = s_wit;
 
+  // Candidates, each with its value at b0 (Gauss–Seidel, accurate to ~1e-10 relative).
+  struct Candidate {
+    PolicyGraph graph;
+    double value;
+    const char* origin;
+  };
+  std::vector<Candidate> candidates;
+  auto consider = [&](PolicyGraph g, const char* origin, Eigen::MatrixXd* values_out = nullptr) {
+    auto V = evaluateIterative(model, g, Eigen::MatrixXd());
+    if (!V) return;
+    double v = startValue(model, g, *V);
+    if (values_out) *values_out = *V;
+    candidates.push_back({std::move(g), v, origin});
+  };
+
+  // 1. The record controller (value ≥ the lower bound) and its value-merged quotients: nodes of the
+  //    same action whose value vectors agree within δ are merged, for a decreasing series of δ.
   PolicyGraph rec = graphFromRecords(model, solution.records, solution.alpha_record[start_alpha]);
-  const bool small = rec.size() <= options.max_record_nodes;
-  if (small) rec = minimise(model, rec);
-  const bool rec_fits = options.max_nodes == 0 || rec.size() <= options.max_nodes;
-  const bool wit_fits = options.max_nodes == 0 || wit.size() <= options.max_nodes;
-  const double used = std::chrono::duration<double>(Clock::now() - t0).count();
-  if (!rec_fits || (options.time_limit_s > 0 && used > options.time_limit_s)) return wit;
-  ImproveSummary s_rec;
-  if (small) {
-    ImproveOptions rec_options = options;
-    if (options.time_limit_s > 0) rec_options.time_limit_s = std::max(0.01, options.time_limit_s - used);
-    rec = improve(model, rec, rec_options, &s_rec);
-  } else {
-    auto ev = evaluateExact(model, rec);
-    if (!ev) return wit;
-    s_rec.initial_value = s_rec.final_value = ev->start_value;
-    s_rec.nodes_before = s_rec.nodes_after = rec.size();
+  const std::size_t pairs = static_cast<std::size_t>(rec.size()) * static_cast<std::size_t>(model.numStates());
+  if (rec.size() <= options.max_record_nodes || pairs <= 20'000'000) {
+    rec = minimise(model, rec);
+    Eigen::MatrixXd V;
+    consider(rec, "record", &V);
+    if (V.size() > 0) {
+      const double scale = std::max(1e-12, V.cwiseAbs().maxCoeff());
+      for (double f : {0.3, 0.1, 0.03, 0.01, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5}) {
+        if (outOfTime()) break;
+        PolicyGraph m = mergeByValue(model, rec, V, f * scale);
+        if (m.size() >= rec.size()) break;
+        consider(std::move(m), "merged");
+      }
+    }
   }
-  const double scale = std::max(1e-12, std::abs(s_rec.final_value));
-  const bool take_rec = !wit_fits || s_rec.final_value > s_wit.final_value + options.compact_tolerance * scale ||
-                        (s_rec.final_value >= s_wit.final_value && rec.size() <= wit.size());
-  if (summary) *summary = take_rec ? s_rec : s_wit;
-  return take_rec ? rec : wit;
+  // 2. The witness controller: one node per live vector.
+  consider(graphFromWitnesses(model, solution.alphas, start_alpha), "witness");
+
+  // Pick the smallest candidate within the node budget whose value is within the compact tolerance
+  // of the best one, then improve it by policy iteration with the remaining time.
+  double best = -std::numeric_limits<double>::infinity();
+  for (const auto& c : candidates)
+    if (options.max_nodes == 0 || c.graph.size() <= options.max_nodes) best = std::max(best, c.value);
+  const Candidate* pick = nullptr;
+  for (const auto& c : candidates) {
+    if (options.max_nodes > 0 && c.graph.size() > options.max_nodes) continue;
+    if (c.value < best - options.compact_tolerance * std::max(1e-12, std::abs(best))) continue;
+    if (!pick || c.graph.size() < pick->graph.size()) pick = &c;
+  }
+  if (!pick) {  // nothing fits the budget: improve() shrinks the most valuable candidate
+    for (const auto& c : candidates)
+      if (!pick || c.value > pick->value) pick = &c;
+  }
+  if (!pick) return graphFromWitnesses(model, solution.alphas, start_alpha);
+  ImproveOptions rest = options;
+  if (options.time_limit_s > 0) rest.time_limit_s = std::max(0.01, options.time_limit_s - used());
+  for (const auto& a : solution.alphas)
+    if (!a.witness.empty()) rest.extra_beliefs.push_back(a.witness);
+  ImproveSummary s;
+  PolicyGraph out = improve(model, pick->graph, rest, &s);
+  if (summary) *summary = s;
+  return out;
 }
 
 }  // namespace mforge::pomdp

@@ -8,6 +8,7 @@
 #include <limits>
 #include <optional>
 #include <unordered_map>
+#include <unordered_set>
 
 #include <fmt/format.h>
 
@@ -170,6 +171,7 @@ class UpperBound {
   void add(const Belief& b, double v) {
     if (b.index.size() == 1) {
       const int s = b.index[0];
+      if (corner_seen_.insert(s).second) corner_beliefs_.push_back(b);
       if (v < corner_[s] - 1e-12) {
         corner_[s] = v;
         for (auto& p : points_) p.corner = p.belief.dot(corner_);
@@ -188,8 +190,10 @@ class UpperBound {
   }
 
   std::size_t size() const { return points_.size(); }
+  // Every belief the bound was updated at (corner beliefs included), for pruning the lower bound.
   void collectBeliefs(std::vector<const Belief*>& out) const {
     for (const auto& p : points_) out.push_back(&p.belief);
+    for (const auto& b : corner_beliefs_) out.push_back(&b);
   }
 
  private:
@@ -202,6 +206,8 @@ class UpperBound {
   Vector corner_;
   std::vector<Point> points_;
   std::unordered_map<std::uint64_t, std::size_t> by_hash_;
+  std::unordered_set<int> corner_seen_;
+  std::vector<Belief> corner_beliefs_;
   std::vector<double> scratch_;
 };
 

@@ -60,6 +60,9 @@ struct ImproveOptions {
   // policyGraphFromSolution prefers the compact controller unless the larger one is better by more
   // than this fraction of its value.
   double compact_tolerance = 1e-4;
+  // More beliefs to back up at, after the controller's own (policyGraphFromSolution adds the
+  // witness beliefs of the solver's vectors).
+  std::vector<Belief> extra_beliefs;
   // Record controllers larger than this are evaluated but neither minimised nor improved.
   int max_record_nodes = 5000;
   Expected<void> validate() const;
@@ -82,6 +85,9 @@ PolicyGraph improve(const Model& model, const PolicyGraph& graph, const ImproveO
 
 // One node per live alpha vector; successor(o) = the best vector at τ(witness, a, o). Compact.
 PolicyGraph graphFromWitnesses(const Model& model, const std::vector<AlphaVector>& alphas, int start_alpha);
+
+// Merges nodes of the same action whose value vectors (rows of V) agree within delta everywhere.
+PolicyGraph mergeByValue(const Model& model, const PolicyGraph& graph, const Eigen::MatrixXd& V, double delta);
 
 // The full pipeline from a solution: record graph → minimise → improve; returns the best graph seen.
 PolicyGraph policyGraphFromSolution(const Model& model, const Solution& solution, const ImproveOptions& options,

@@ -1,0 +1,114 @@
+// The .ovl reader and the goal checks against a world.
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "test_util.hpp"
+
+namespace mforge::verify {
+namespace {
+
+using namespace testing;
+
+const char* kWorld = R"(-- a test world
+MISSION-AREA 70 50
+ORIGIN 0 0
+CONTROL MEASURES:
+PP StartPlace 10 10 0.2
+Obstacle 35 23 2   -- a circle
+WALL "w1*" 50 10
+50 30
+60 30
+
+boundary b1 0 0 5 5
+OBJECT 20 20 4 Fixed blue
+)";
+
+TEST(World, ReadsItemsAndContinuationLines) {
+  auto w = readOvl(kWorld, "w.ovl");
+  ASSERT_TRUE(w.ok()) << w.error().str();
+  EXPECT_TRUE(w->has_area);
+  EXPECT_DOUBLE_EQ(w->width, 70);
+  EXPECT_DOUBLE_EQ(w->height, 50);
+  ASSERT_EQ(w->obstacles.size(), 1u);
+  EXPECT_DOUBLE_EQ(w->obstacles[0].r, 2);
+  ASSERT_EQ(w->walls.size(), 1u);
+  EXPECT_EQ(w->walls[0].name, "w1*");
+  EXPECT_EQ(w->walls[0].points.size(), 3u);
+  ASSERT_EQ(w->boundaries.size(), 1u);
+  EXPECT_EQ(w->boundaries[0].points.size(), 2u);
+}
+
+TEST(World, ErrorsNameTheLineAndColumn) {
+  auto w = readOvl("MISSION-AREA 70 50\nOBSTACLE 1 x 2\n", "bad.ovl");
+  ASSERT_FALSE(w.ok());
+  EXPECT_EQ(w.error().where.line, 2);
+  EXPECT_EQ(w.error().where.col, 12);
+  auto odd = readOvl("WALL 1 2 3\n\n", "odd.ovl");
+  EXPECT_FALSE(odd.ok());
+}
+
+TEST(World, GeometryQueries) {
+  auto w = readOvl(kWorld, "w.ovl");
+  ASSERT_TRUE(w.ok());
+  EXPECT_TRUE(insideArea(*w, 10, 10));
+  EXPECT_FALSE(insideArea(*w, 80, 10));
+  EXPECT_EQ(obstacleContaining(*w, 35, 24), 0);
+  EXPECT_EQ(obstacleContaining(*w, 35, 26), -1);
+  int wall = -1;
+  EXPECT_NEAR(distanceToWalls(*w, 51, 20, &wall), 1.0, 1e-12);
+  EXPECT_EQ(wall, 0);
+}
+
+TEST(World, EveryDemoOverlayReads) {
+  if (!haveMissionLab()) GTEST_SKIP() << "no MissionLab corpus";
+  int n = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(missionlabDemos()))
+    if (e.is_regular_file() && e.path().extension() == ".ovl") {
+      auto w = readOvlFile(e.path().string());
+      EXPECT_TRUE(w.ok()) << (w.ok() ? "" : w.error().str());
+      ++n;
+    }
+  EXPECT_GE(n, 70);
+}
+
+class GoalChecks : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto w = readOvl(kWorld, "w.ovl");
+    ASSERT_TRUE(w.ok());
+    world_ = w.value();
+    req_.world = &world_;
+  }
+  VerifyResult withGoal(const std::string& goal) {
+    return run(mission(body(state("Start", "[ Stop ]") + goTo("S1", goal) + state("Done", "[ Stop ]") +
+                            rule("Start", "Immediate", "S1") +
+                            rule("S1", "AtGoal", "Done", "%Goal_Location = {" + goal + "}"))),
+               req_);
+  }
+  World world_;
+  VerifyRequest req_;
+};
+
+TEST_F(GoalChecks, OutsideArea) {
+  VerifyResult bad = withGoal("80, 10");
+  auto d = withCode(bad, "goal-outside-area");
+  ASSERT_EQ(d.size(), 1u) << dump(bad);
+  EXPECT_EQ(d[0]->severity, Severity::kError);
+  EXPECT_TRUE(withGoal("60, 10").diagnostics.empty()) << dump(withGoal("60, 10"));
+}
+
+TEST_F(GoalChecks, InsideObstacle) {
+  VerifyResult bad = withGoal("35, 24");
+  EXPECT_EQ(withCode(bad, "goal-in-obstacle").size(), 1u) << dump(bad);
+  EXPECT_FALSE(has(withGoal("35, 26"), "goal-in-obstacle"));
+}
+
+TEST_F(GoalChecks, OnWall) {
+  VerifyResult bad = withGoal("50.1, 20");
+  EXPECT_EQ(withCode(bad, "goal-on-wall").size(), 1u) << dump(bad);
+  EXPECT_FALSE(has(withGoal("51, 20"), "goal-on-wall"));
+}
+
+}  // namespace
+}  // namespace mforge::verify
