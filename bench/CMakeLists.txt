@@ -19,3 +19,9 @@ add_executable(verify_bench verify_bench.cpp)
 target_include_directories(verify_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(verify_bench PRIVATE mforge::verify mforge::cdlgen fmt::fmt benchmark::benchmark)
 mforge_apply_common(verify_bench)
+
+# pomdp_bench: Google Benchmark kernels of the solver (belief update, solve with a backup budget,
+# exact evaluation) on RockSample and a tiger model built in code.
+add_executable(pomdp_bench pomdp_bench.cpp)
+target_link_libraries(pomdp_bench PRIVATE mforge_bench_models mforge::pomdp benchmark::benchmark)
+mforge_apply_common(pomdp_bench)

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job: solve the room-clearing POMDP into a policy graph, evaluate it exactly and by
-# simulation, and print the summary. Artifacts go to out/demo/.
+# simulation, turn the policy graph into a MissionLab CDL mission (cdlgen with the example's binding
+# file), check that the mission lowers and verify it. Artifacts go to out/demo/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD_DIR="${1:-build}"
@@ -8,6 +9,8 @@ MFORGE="$BUILD_DIR/mforge"
 OUT=out/demo
 mkdir -p "$OUT"
 MODEL=examples/room_clearing/room_clearing.POMDP
+BINDING=examples/room_clearing/room_clearing.bind.json
+MISSIONLAB_LIB=../shared/missionlab/lib
 
 echo "== mforge pomdp info $MODEL"
 "$MFORGE" pomdp info "$MODEL"
@@ -22,3 +25,19 @@ echo
 echo "policy graph ($OUT/room_clearing.pg: id action successor-per-observation):"
 cat "$OUT/room_clearing.pg"
 echo "picture: $OUT/room_clearing.svg"
+echo
+echo "== mforge cdlgen: policy graph -> MissionLab mission ($BINDING)"
+"$MFORGE" cdlgen --pomdp "$MODEL" --policy "$OUT/room_clearing.policy.json" --bind "$BINDING" \
+  -o "$OUT/room_clearing.cdl"
+echo
+echo "== mforge cdl check $OUT/room_clearing.cdl (mforge's library, then MissionLab's when present)"
+"$MFORGE" cdl check "$OUT/room_clearing.cdl"
+if [ -d "$MISSIONLAB_LIB" ]; then "$MFORGE" cdl check "$OUT/room_clearing.cdl" --lib "$MISSIONLAB_LIB"; fi
+echo
+echo "== mforge verify $OUT/room_clearing.cdl"
+if "$MFORGE" verify --help >/dev/null 2>&1; then
+  "$MFORGE" verify "$OUT/room_clearing.cdl"
+else
+  echo "(mforge verify is not built in $BUILD_DIR yet: skipped)"
+fi
+echo "mission: $OUT/room_clearing.cdl (committed copy: examples/room_clearing/room_clearing.cdl)"

@@ -166,7 +166,6 @@ class LibraryFacts {
     runtime::Mission m;
     m.arch = arch;
     m.name = "NoName";
-    m.label = "The Configuration";
     m.gui = at(10, 10);
     m.inner_gui = at(0, 0);
     m.inner_label = "The Configuration";
@@ -386,7 +385,10 @@ class Generator {
                  : !binding_.robot_name.empty() ? binding_.robot_name : "Robot1";
     robot.robot_class = binding_.robot_class;
     runtime::Output& out = robot.outputs[0];
-    out.parameters = overrides(binding_.drive);
+    // In cfgedit's order (PatrolCar.cdl); the lowered IR sorts them by name again.
+    for (const char* key : {"max_vel", "base_vel", "cautious_vel", "cautious_mode"})
+      for (const BoundParameter& p : binding_.drive)
+        if (p.name == key) out.parameters.push_back(overrideOf(p));
     out.bp_parameters = overrides(binding_.movement);
 
     WriteOptions wo;
@@ -459,6 +461,9 @@ class Generator {
   }
 
   Expected<void> checkInputs() const {
+    const std::string& robot = options_.robot_name;
+    if (!robot.empty() && (!runtime::detail::isIdentifier(robot) || sanitize(robot) != robot))
+      return Error{ErrorCode::kUsage, "robot name '" + robot + "' is not a CDL name ([A-Za-z_][A-Za-z0-9_]*)", {}};
     if (model_.isMdp()) return badInput({}, "the model has no observations (an MDP): cdlgen needs a POMDP");
     if (binding_.actions.size() != model_.actions.size() || binding_.observations.size() != model_.observations.size())
       return Error{ErrorCode::kUsage, "the binding " + binding_.path + " was read for a different model", {}};

@@ -92,7 +92,10 @@ TEST(BindingReader, ReadsTheExample) {
   EXPECT_EQ(b->actions[0].completion.parameters[0].raw, "5");
   EXPECT_EQ(b->actions[1].behavior.parameters.at(0).raw, "20.0, 10.0");  // numbers as written
   EXPECT_TRUE(b->actions[2].ends_mission);
-  EXPECT_FALSE(b->actions[2].completion.present());
+  EXPECT_EQ(b->actions[2].completion.name, "AtGoal");
+  EXPECT_EQ(b->actions[2].final_state.name, "Stop");
+  EXPECT_TRUE(b->actions[3].ends_mission);
+  EXPECT_FALSE(b->actions[3].final_state.present());
   ASSERT_TRUE(b->observations[1].has_value());
   EXPECT_EQ(b->observations[1]->trigger.name, "DetectSound");
   EXPECT_TRUE(b->observations[0]->otherwise);
@@ -129,7 +132,7 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         BadBinding{"UnknownAction", "\"enter\": {", "\"entre\": {", "b.json:20:5:",
                    "unknown action \"entre\" (the model's actions: listen, approach, enter, report-occupied) (at /actions/entre)"},
-        BadBinding{"UnknownObservation", "\"noise\": {", "\"noises\": {", "b.json:31:5:",
+        BadBinding{"UnknownObservation", "\"noise\": {", "\"noises\": {", "b.json:32:5:",
                    "unknown observation \"noises\""},
         BadBinding{"MissingCompletion", "\"completion\": { \"trigger\": \"Wait\", \"parameters\": { \"Delay\": 5 } }",
                    "\"parameters\": {}", "b.json:11:15:",
@@ -141,10 +144,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadBinding{"MixedArray", "[20.0, 10.0]", "[20.0, \"x\"]", "b.json:17:47:",
                    "must hold only numbers (at /actions/approach/parameters/Goal_Location/1)"},
         BadBinding{"EmptyArray", "[20.0, 10.0]", "[]", "b.json:17:40:", "empty array"},
-        BadBinding{"BraceInString", "\"Volume_threshold\": 3.0", "\"Volume_threshold\": \"{3}\"", "b.json:31:78:",
+        BadBinding{"BraceInString", "\"Volume_threshold\": 3.0", "\"Volume_threshold\": \"{3}\"", "b.json:32:78:",
                    "may not contain braces"},
-        BadBinding{"UnknownKey", "[26.0, 10.0] },\n      \"ends_mission\"", "[26.0, 10.0] },\n      \"ends_misson\"",
-                   "b.json:23:7:", "unknown key \"ends_misson\" (expected assemblage, parameters, completion, observe, ends_mission, observations) (at /actions/enter/ends_misson)"},
+        BadBinding{"UnknownKey", "0.5 } },\n      \"ends_mission\"", "0.5 } },\n      \"ends_misson\"",
+                   "b.json:24:7:", "unknown key \"ends_misson\" (expected assemblage, parameters, completion, observe, ends_mission, observations) (at /actions/enter/ends_misson)"},
         BadBinding{"TypoKey", "\"assemblage\": \"Stop\",\n      \"completion\"", "\"assemblge\": \"Stop\",\n      \"completion\"",
                    "b.json:12:7:", "unknown key \"assemblge\""},
         BadBinding{"BadName", "\"assemblage\": \"GoTo\",\n      \"parameters\": { \"Goal_Location\": [20.0",
@@ -157,15 +160,14 @@ INSTANTIATE_TEST_SUITE_P(
         BadBinding{"SyntaxError", "\"version\": 1,", "\"version\": 1,,", "b.json:3:16:", "expected a string key"},
         BadBinding{"NegativeVelocity", "\"max_vel\": 0.5", "\"max_vel\": -0.5", "b.json:7:25:",
                    "\"max_vel\" must not be negative"},
-        BadBinding{"BadEndsMission", "[26.0, 10.0] },\n      \"ends_mission\": true", "[26.0, 10.0] },\n      \"ends_mission\": 1",
-                   "b.json:23:23:", "\"ends_mission\" must be true, false"}),
+        BadBinding{"BadEndsMission", "\"ends_mission\": { \"assemblage\": \"Stop\" }", "\"ends_mission\": 1",
+                   "b.json:24:23:", "\"ends_mission\" must be true, false"}),
     [](const ::testing::TestParamInfo<BadBinding>& info) { return std::string(info.param.name); });
 
 TEST(BindingReader, MissingActionBinding) {
-  std::string text = edit(bindingText(), "\"report-occupied\": {\n      \"assemblage\": \"Stop\",\n      \"ends_mission\": true\n    }",
-                          "\"enter2\": 1");
-  text = edit(text, "\"enter2\": 1", "");
-  text = edit(text, "\"ends_mission\": true\n    },\n", "\"ends_mission\": true\n    }\n");
+  std::string text = edit(bindingText(),
+                          "},\n    \"report-occupied\": {\n      \"assemblage\": \"Stop\",\n      \"ends_mission\": true\n    }\n",
+                          "}\n");
   auto b = readB(text);
   ASSERT_FALSE(b.ok());
   EXPECT_NE(b.error().str().find("action \"report-occupied\" of the model has no binding (at /actions)"),
@@ -204,7 +206,7 @@ TEST(Generate, HandMadeGraph) {
   std::vector<std::string> names;
   for (const runtime::State& s : f.states) names.push_back(s.name);
   EXPECT_EQ(names, (std::vector<std::string>{"Start", "N0_approach", "N1_listen", "N1_listen_observe", "N2_enter",
-                                             "N3_report_occupied"}));
+                                             "N2_enter_end", "N3_report_occupied"}));
   EXPECT_EQ(r->nodes, (std::vector<int>{0, 1, 2, 3}));
   EXPECT_EQ(r->dropped_nodes, (std::vector<int>{4}));
   EXPECT_EQ(r->start_state, "N0_approach");
@@ -239,12 +241,19 @@ TEST(Generate, HandMadeGraph) {
   EXPECT_EQ(observe[1]->trigger, "Immediate");
   EXPECT_EQ(observe[1]->to, "N2_enter");
   EXPECT_EQ(f.findState("N1_listen_observe")->assemblage, "Stop");
-  // Ending actions are terminal states.
-  EXPECT_TRUE(rulesFrom(f, "N2_enter").empty());
+  // Ending actions: report-occupied's node state is terminal; enter drives into the room, then a
+  // terminal Stop state.
   EXPECT_TRUE(rulesFrom(f, "N3_report_occupied").empty());
+  auto enter = rulesFrom(f, "N2_enter");
+  ASSERT_EQ(enter.size(), 1u);
+  EXPECT_EQ(enter[0]->trigger, "AtGoal");
+  EXPECT_EQ(enter[0]->to, "N2_enter_end");
+  EXPECT_EQ(param(enter[0]->parameters, "Goal_Location"), "26.0, 10.0");
+  EXPECT_EQ(f.findState("N2_enter_end")->assemblage, "Stop");
+  EXPECT_TRUE(rulesFrom(f, "N2_enter_end").empty());
   EXPECT_EQ(f.findState("N2_enter")->assemblage, "GoTo");
   EXPECT_EQ(param(f.findState("N2_enter")->parameters, "Goal_Location"), "26.0, 10.0");
-  EXPECT_EQ(r->rules, 5);
+  EXPECT_EQ(r->rules, 6);
   int terminal = 0;
   for (const GeneratedState& s : r->states) terminal += s.terminal;
   EXPECT_EQ(terminal, 2);
@@ -284,24 +293,32 @@ TEST(Generate, SameSuccessorForEveryObservationSkipsTheObserveState) {
   EXPECT_EQ(listen[0]->to, "N2_enter");
 }
 
-TEST(Generate, FinalStateAfterAnEndingAction) {
-  std::string text = edit(bindingText(), "\"parameters\": { \"Goal_Location\": [26.0, 10.0] },\n      \"ends_mission\": true",
-                          "\"parameters\": { \"Goal_Location\": [26.0, 10.0] },\n"
-                          "      \"completion\": { \"trigger\": \"AtGoal\" },\n"
-                          "      \"ends_mission\": { \"assemblage\": \"Stop\" }");
+TEST(Generate, EndingActionWithoutAFinalStateIsTerminal) {
+  std::string text = edit(bindingText(),
+                          "\"completion\": { \"trigger\": \"AtGoal\", \"parameters\": { \"Goal_Tolerance\": 0.5 } },\n"
+                          "      \"ends_mission\": { \"assemblage\": \"Stop\" }",
+                          "\"ends_mission\": true");
   auto b = readB(text);
   ASSERT_TRUE(b.ok()) << b.error().str();
   auto r = generateMission(roomModel(), handGraph(), b.value());
   ASSERT_TRUE(r.ok()) << r.error().str();
   const runtime::Fsa& f = theFsa(r->mission);
-  auto enter = rulesFrom(f, "N2_enter");
-  ASSERT_EQ(enter.size(), 1u);
-  EXPECT_EQ(enter[0]->trigger, "AtGoal");
-  EXPECT_EQ(enter[0]->to, "N2_enter_end");
-  EXPECT_EQ(param(enter[0]->parameters, "Goal_Location"), "26.0, 10.0");
-  ASSERT_NE(f.findState("N2_enter_end"), nullptr);
-  EXPECT_EQ(f.findState("N2_enter_end")->assemblage, "Stop");
-  EXPECT_TRUE(rulesFrom(f, "N2_enter_end").empty());
+  EXPECT_TRUE(rulesFrom(f, "N2_enter").empty());
+  EXPECT_EQ(f.findState("N2_enter_end"), nullptr);
+  EXPECT_EQ(r->rules, 5);
+}
+
+TEST(BindingReader, FinalStateNeedsACompletionTrigger) {
+  std::string text = edit(bindingText(),
+                          "\"completion\": { \"trigger\": \"AtGoal\", \"parameters\": { \"Goal_Tolerance\": 0.5 } },\n"
+                          "      \"ends_mission\": { \"assemblage\": \"Stop\" }",
+                          "\"ends_mission\": { \"assemblage\": \"Stop\" }");
+  auto b = readB(text);
+  ASSERT_FALSE(b.ok());
+  EXPECT_NE(b.error().str().find("b.json:23:23: error: action \"enter\" ends the mission in a final state, so it needs "
+                                 "a \"completion\" trigger"),
+            std::string::npos)
+      << b.error().str();
 }
 
 TEST(Generate, RobotNameOption) {
@@ -312,6 +329,10 @@ TEST(Generate, RobotNameOption) {
   auto r = generateMission(roomModel(), handGraph(), b.value(), o);
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r->mission.robots[0].name, "Scout");
+  o.robot_name = "my robot";
+  auto bad = generateMission(roomModel(), handGraph(), b.value(), o);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.error().code, ErrorCode::kUsage);
 }
 
 TEST(Generate, Deterministic) {
@@ -339,7 +360,7 @@ TEST(Generate, LowersWithMissionLabsLibraries) {
   // And each library accepts the text generated against the other.
   auto cross = loadMissionText(ours->cdl, "m.cdl", LibraryOptions{{libDir()}});
   ASSERT_TRUE(cross.ok()) << cross.error().str();
-  EXPECT_EQ(theFsa(cross->mission).states.size(), 6u);
+  EXPECT_EQ(theFsa(cross->mission).states.size(), 7u);
 }
 
 struct BadGeneration {

@@ -616,19 +616,23 @@ PolicyGraph policyGraphFromSolution(const Model& model, const Solution& solution
     const char* origin;
   };
   std::vector<Candidate> candidates;
+  // Screening needs only the value from b0: solve just the pairs the start reaches.
   auto consider = [&](PolicyGraph g, const char* origin, Eigen::MatrixXd* values_out = nullptr) {
-    auto V = evaluateIterative(model, g, Eigen::MatrixXd());
-    if (!V) return;
-    double v = startValue(model, g, *V);
-    if (values_out) *values_out = *V;
-    candidates.push_back({std::move(g), v, origin});
+    ExactOptions eo;
+    eo.method = ExactOptions::Method::kIterative;
+    eo.tolerance = 1e-10;
+    eo.full_vectors = false;
+    auto ev = evaluateExact(model, g, eo);
+    if (!ev) return;
+    if (values_out) *values_out = ev->values;
+    candidates.push_back({std::move(g), ev->start_value, origin});
   };
 
   // 1. The record controller (value ≥ the lower bound) and its value-merged quotients: nodes of the
   //    same action whose value vectors agree within δ are merged, for a decreasing series of δ.
   PolicyGraph rec = graphFromRecords(model, solution.records, solution.alpha_record[start_alpha]);
   const std::size_t pairs = static_cast<std::size_t>(rec.size()) * static_cast<std::size_t>(model.numStates());
-  if (rec.size() <= options.max_record_nodes || pairs <= 20'000'000) {
+  if (rec.size() <= options.max_record_nodes && pairs <= 20'000'000) {
     rec = minimise(model, rec);
     Eigen::MatrixXd V;
     consider(rec, "record", &V);
@@ -666,6 +670,13 @@ PolicyGraph policyGraphFromSolution(const Model& model, const Solution& solution
   for (const auto& a : solution.alphas)
     if (!a.witness.empty()) rest.extra_beliefs.push_back(a.witness);
   ImproveSummary s;
+  s.initial_value = s.final_value = pick->value;
+  s.nodes_before = s.nodes_after = pick->graph.size();
+  const std::size_t pick_pairs = static_cast<std::size_t>(pick->graph.size()) * static_cast<std::size_t>(model.numStates());
+  if (pick_pairs > options.max_improve_pairs || outOfTime()) {
+    if (summary) *summary = s;
+    return pick->graph;
+  }
   PolicyGraph out = improve(model, pick->graph, rest, &s);
   if (summary) *summary = s;
   return out;

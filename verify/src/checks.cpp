@@ -214,18 +214,20 @@ class Checker {
       bool from_ok = by_name.count(r.from) > 0, to_ok = by_name.count(r.to) > 0;
       if (!from_ok) undefinedState(r, r.from, "leaves from", state_names);
       if (!to_ok) undefinedState(r, r.to, "goes to", state_names);
-      if (r.defined_in.empty()) unknownEntity(r.trigger, loc(r.where), ruleWindow(r), false);
-      else checkParameters(r.trigger, r.defined_in, r.parameters, ruleWindow(r), loc(r.where), "trigger");
+      auto window = [this, &r] { return ruleWindow(r); };
+      if (r.defined_in.empty()) unknownEntity(r.trigger, loc(r.where), window(), false);
+      else checkParameters(r.trigger, r.defined_in, r.parameters, window, loc(r.where), "trigger");
       if (from_ok) rules_of[r.from].push_back(i);
       live[i] = from_ok && to_ok;
     }
     for (auto& [from, list] : rules_of) shadowing(f, index, list, live);
 
     for (const State& s : f.states) {
+      auto window = [this, &s] { return stateWindow(s); };
       if (s.defined_in.empty() && s.sub_fsa.empty() && s.coordinator.empty())
-        unknownEntity(s.assemblage, loc(s.where), stateWindow(s), true);
+        unknownEntity(s.assemblage, loc(s.where), window(), true);
       else if (s.sub_fsa.empty() && s.coordinator.empty())
-        checkParameters(s.assemblage, s.defined_in, s.parameters, stateWindow(s), loc(s.where), "assemblage");
+        checkParameters(s.assemblage, s.defined_in, s.parameters, window, loc(s.where), "assemblage");
     }
     for (std::size_t i = 0; i < f.rules.size(); ++i) missionLabLogic(f, f.rules[i], by_name);
     if (opt_.world)
@@ -357,18 +359,21 @@ class Checker {
     d.fixes.push_back(std::move(fix));
   }
 
+  // `window` is computed only when there is something to report (text searches are not free).
   void checkParameters(const std::string& name, const std::string& defined_in, const std::vector<Parameter>& params,
-                       const Window& w, const SourceLocation& where, const char* what) {
+                       const std::function<Window()>& window, const SourceLocation& where, const char* what) {
     const EntityDecl* e = entity(name, defined_in);
     if (!e) return;
-    std::vector<std::string> declared;
-    for (const ParameterDecl& p : e->parameters) declared.push_back(p.name);
     for (const Parameter& p : params) {
       if (!p.overridden) continue;
-      std::size_t at = npos;
-      SourceLocation ploc = paramLoc(w, p.name, where, &at);
       const ParameterDecl* decl = e->findParameter(p.name);
+      ValueKind expected = decl ? expectedShape(*decl) : ValueKind::kNone;
+      if (decl && !shapeMismatch(expected, p.value.kind)) continue;
+      std::size_t at = npos;
+      SourceLocation ploc = paramLoc(window(), p.name, where, &at);
       if (!decl) {
+        std::vector<std::string> declared;
+        for (const ParameterDecl& q : e->parameters) declared.push_back(q.name);
         Diagnostic& d = add("unknown-parameter", ploc,
                             fmt::format("{} {} has no parameter {} (MissionLab silently drops it)", what, sq(name),
                                         sq("%" + p.name)));
@@ -383,9 +388,7 @@ class Checker {
         }
         continue;
       }
-      ValueKind expected = expectedShape(*decl);
-      if (shapeMismatch(expected, p.value.kind))
-        add("wrong-shape", ploc,
+      add("wrong-shape", ploc,
             fmt::format("{} of {} {} expects {}, got {} {{{}}}", sq("%" + p.name), what, sq(name),
                         shapeName(expected), shapeName(p.value.kind), p.value.raw));
     }
@@ -438,7 +441,9 @@ class Checker {
       const Parameter* goal = runtime::findParameter(s.parameters, "Goal_Location");
       const Parameter* tgoal = runtime::findParameter(r.parameters, "Goal_Location");
       const Parameter* tol = runtime::findParameter(r.parameters, "Goal_Tolerance");
-      if (goal && tgoal && tol && !stopLike(s) && goal->value.kind == ValueKind::kPoint &&
+      // Only a goal the mission set: a state left at the library's default goal has a different
+      // problem (often a misspelled override, reported as unknown-parameter).
+      if (goal && tgoal && tol && goal->overridden && !stopLike(s) && goal->value.kind == ValueKind::kPoint &&
           tgoal->value.kind == ValueKind::kPoint && tol->value.kind == ValueKind::kNumber) {
         double d = std::hypot(goal->value.x - tgoal->value.x, goal->value.y - tgoal->value.y);
         if (d > tol->value.number + 1e-9) {

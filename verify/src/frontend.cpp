@@ -2,6 +2,7 @@
 // then the checks (see verify.hpp).
 #include <string>
 
+#include "mforge/cdlgen/lexer.hpp"
 #include "mforge/cdlgen/library.hpp"
 #include "mforge/cdlgen/lower.hpp"
 #include "mforge/cdlgen/parser.hpp"
@@ -23,10 +24,43 @@ Diagnostic fromError(const char* code, const Error& e, const std::string& path) 
   return d;
 }
 
+// The architecture the mission binds. cdl::findBoundArch lexes the whole file; `bindArch` comes
+// first in every mission, so lex only up to the `;` after its first occurrence, and fall back to
+// the full scan when that prefix does not settle it (a `bindArch` inside a comment, say).
+std::string boundArch(std::string_view text) {
+  std::size_t at = std::string_view::npos;
+  for (std::size_t i = 0; i + 8 <= text.size(); ++i) {
+    if ((text[i] | 0x20) != 'b') continue;
+    bool match = true;
+    for (std::size_t k = 0; k < 8 && match; ++k) match = (text[i + k] | 0x20) == "bindarch"[k];
+    if (match) {
+      at = i;
+      break;
+    }
+  }
+  if (at != std::string_view::npos) {
+    std::size_t semi = text.find(';', at);
+    if (semi != std::string_view::npos) {
+      auto tokens = cdl::lex(text.substr(0, semi + 1), "");
+      if (tokens) {
+        const std::vector<cdl::Token>& t = tokens.value();
+        for (std::size_t i = 0; i + 1 < t.size(); ++i) {
+          if (!t[i].keyword("bindArch") || t[i + 1].kind != cdl::Tok::kIdent) continue;
+          std::string a = t[i + 1].text;
+          for (std::size_t j = i + 2; j + 1 < t.size() && t[j].punct('.') && t[j + 1].kind == cdl::Tok::kIdent; j += 2)
+            a += "." + t[j + 1].text;
+          return a;
+        }
+      }
+    }
+  }
+  return cdl::findBoundArch(text);
+}
+
 // Loads the libraries for the mission's architecture into a symbol table ready to parse it.
 Expected<cdl::SymbolTable> libraries(std::string_view text, const VerifyRequest& request,
                                      std::vector<cdl::Warning>* warnings) {
-  auto libs = cdl::loadLibraries(request.libraries, cdl::findBoundArch(text), warnings);
+  auto libs = cdl::loadLibraries(request.libraries, boundArch(text), warnings);
   if (!libs) return libs.error();
   cdl::SymbolTable symbols = std::move(libs.value());
   symbols.setArch("");

@@ -65,6 +65,8 @@ struct ImproveOptions {
   std::vector<Belief> extra_beliefs;
   // Record controllers larger than this are evaluated but neither minimised nor improved.
   int max_record_nodes = 5000;
+  // Policy iteration evaluates whole value vectors: skip it above this many (node, state) pairs.
+  std::size_t max_improve_pairs = 5'000'000;
   Expected<void> validate() const;
 };
 
