@@ -88,7 +88,7 @@ int runSolve(const SolveArgs& args) {
   opt.max_backups = args.max_backups;
   opt.seed = args.seed;
   // The limit covers the whole command: most of it for the search, the rest for the controller.
-  opt.time_limit_s = args.time_limit > 0 ? 0.8 * args.time_limit : 0.0;
+  opt.time_limit_s = args.time_limit > 0 ? 0.75 * args.time_limit : 0.0;
   if (auto v = opt.validate(); !v) return fail(v.error());
   bool header = false;
   auto progress = [&](const SolverProgress& p) {
@@ -109,12 +109,13 @@ int runSolve(const SolveArgs& args) {
   io.max_nodes = args.max_nodes;
   if (args.time_limit > 0) {
     double used = std::chrono::duration<double>(Clock::now() - t0).count();
-    io.time_limit_s = std::max(0.05, 0.85 * (args.time_limit - used));
+    // Keep part of what is left for the final exact evaluation and writing.
+    io.time_limit_s = std::max(0.05, 0.6 * (args.time_limit - used));
   } else {
     io.time_limit_s = 0;
     io.max_iterations = 30;
   }
-  if (!args.quiet) std::fprintf(stderr, "building the policy graph from %zu records...\n", sol->records.size());
+  if (!args.quiet) std::fprintf(stderr, "building the policy graph (%zu backup records)...\n", sol->records.size());
   ImproveSummary isum;
   PolicyGraph graph = policyGraphFromSolution(m, *sol, io, &isum);
   auto exact = evaluateExact(m, graph);

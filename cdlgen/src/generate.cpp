@@ -524,8 +524,13 @@ class Generator {
   const Binding& binding_;
   const GenerateOptions& options_;
   LibraryFacts facts_;
-  BoundAgent stop_{"Stop", {}, {}, "", {}, ""};
-  BoundAgent immediate_{"Immediate", {}, {}, "", {}, ""};
+  static BoundAgent builtin(const char* name) {
+    BoundAgent a;
+    a.name = name;
+    return a;
+  }
+  BoundAgent stop_ = builtin("Stop");            // Start's default behavior
+  BoundAgent immediate_ = builtin("Immediate");  // Start's rule
 };
 
 }  // namespace

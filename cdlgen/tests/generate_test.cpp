@@ -162,7 +162,7 @@ INSTANTIATE_TEST_SUITE_P(
                    "\"max_vel\" must not be negative"},
         BadBinding{"BadEndsMission", "\"ends_mission\": { \"assemblage\": \"Stop\" }", "\"ends_mission\": 1",
                    "b.json:24:23:", "\"ends_mission\" must be true, false"}),
-    [](const ::testing::TestParamInfo<BadBinding>& info) { return std::string(info.param.name); });
+    [](const ::testing::TestParamInfo<BadBinding>& p) { return std::string(p.param.name); });
 
 TEST(BindingReader, MissingActionBinding) {
   std::string text = edit(bindingText(),
@@ -406,7 +406,7 @@ INSTANTIATE_TEST_SUITE_P(
                       "b.json:", "are both \"otherwise\""},
         BadGeneration{"UnknownArch", "\"arch\": \"AuRA.urban\"", "\"arch\": \"Subsumption\"", "b.json",
                       "unknown architecture 'Subsumption'"}),
-    [](const ::testing::TestParamInfo<BadGeneration>& info) { return std::string(info.param.name); });
+    [](const ::testing::TestParamInfo<BadGeneration>& p) { return std::string(p.param.name); });
 
 TEST(Generate, PerActionObservationOverride) {
   std::string text = edit(bindingText(), "\"completion\": { \"trigger\": \"Wait\", \"parameters\": { \"Delay\": 5 } }",

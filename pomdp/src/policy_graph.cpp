@@ -7,6 +7,8 @@
 #include <deque>
 #include <limits>
 #include <map>
+#include <cstdio>
+#include <cstdlib>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -625,6 +627,7 @@ PolicyGraph policyGraphFromSolution(const Model& model, const Solution& solution
     auto ev = evaluateExact(model, g, eo);
     if (!ev) return;
     if (values_out) *values_out = ev->values;
+    if (std::getenv("MFORGE_TRACE")) std::fprintf(stderr, "[graph] %s: %d nodes, value %.8g, %.2f s\n", origin, g.size(), ev->start_value, used());
     candidates.push_back({std::move(g), ev->start_value, origin});
   };
 
@@ -638,10 +641,13 @@ PolicyGraph policyGraphFromSolution(const Model& model, const Solution& solution
     consider(rec, "record", &V);
     if (V.size() > 0) {
       const double scale = std::max(1e-12, V.cwiseAbs().maxCoeff());
+      int last_size = -1;
       for (double f : {0.3, 0.1, 0.03, 0.01, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5}) {
         if (outOfTime()) break;
         PolicyGraph m = mergeByValue(model, rec, V, f * scale);
         if (m.size() >= rec.size()) break;
+        if (m.size() == last_size) continue;
+        last_size = m.size();
         consider(std::move(m), "merged");
       }
     }

@@ -522,7 +522,15 @@ class Search {
     std::vector<const Belief*> beliefs;
     beliefs.push_back(&root_);
     ub_->collectBeliefs(beliefs);
+    // Pruning costs |alphas|·|beliefs|: skip it when the last one, scaled, would run past the limit.
+    const double work = static_cast<double>(lb_.activeCount()) * static_cast<double>(beliefs.size());
+    if (opt_.time_limit_s > 0 && prune_seconds_per_work_ > 0 &&
+        elapsed() + prune_seconds_per_work_ * work > opt_.time_limit_s) {
+      return;
+    }
+    const double t = elapsed();
     lb_.pruneAgainst(beliefs, m_.numActions());
+    prune_seconds_per_work_ = (elapsed() - t) / std::max(1.0, work);
     last_prune_size_ = lb_.activeCount();
   }
 
@@ -543,6 +551,7 @@ class Search {
   std::int64_t backups_ = 0;
   std::int64_t trials_ = 0;
   std::size_t last_prune_size_ = 0;
+  double prune_seconds_per_work_ = 0.0;
   double last_report_ = -1e9;
   std::vector<std::pair<double, double>> history_;
 };

@@ -66,7 +66,7 @@ struct ImproveOptions {
   // Record controllers larger than this are evaluated but neither minimised nor improved.
   int max_record_nodes = 5000;
   // Policy iteration evaluates whole value vectors: skip it above this many (node, state) pairs.
-  std::size_t max_improve_pairs = 5'000'000;
+  std::size_t max_improve_pairs = 1'000'000;
   Expected<void> validate() const;
 };
 
