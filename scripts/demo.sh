@@ -35,9 +35,5 @@ echo "== mforge cdl check $OUT/room_clearing.cdl (mforge's library, then Mission
 if [ -d "$MISSIONLAB_LIB" ]; then "$MFORGE" cdl check "$OUT/room_clearing.cdl" --lib "$MISSIONLAB_LIB"; fi
 echo
 echo "== mforge verify $OUT/room_clearing.cdl"
-if "$MFORGE" verify --help >/dev/null 2>&1; then
-  "$MFORGE" verify "$OUT/room_clearing.cdl"
-else
-  echo "(mforge verify is not built in $BUILD_DIR yet: skipped)"
-fi
+"$MFORGE" verify "$OUT/room_clearing.cdl"
 echo "mission: $OUT/room_clearing.cdl (committed copy: examples/room_clearing/room_clearing.cdl)"

@@ -138,4 +138,19 @@ TEST(Cli, ConvertRoundTripKeepsTheSolution) {
   EXPECT_EQ(ja["nonzeros"], jb["nonzeros"]);
 }
 
+// The pipeline of the README's main job: solve → cdlgen → verify gives a clean mission.
+TEST(Cli, VerifyAcceptsWhatCdlgenEmits) {
+  const std::string prefix = tmp("pipe"), mission = tmp("pipe.cdl");
+  const std::string dir = std::string(MFORGE_SOURCE_DIR) + "/examples/room_clearing/";
+  ASSERT_EQ(run("pomdp solve " + kExample + " -o " + prefix + " --max-backups 5000 --time-limit 0 -q").code, 0);
+  ASSERT_EQ(run("cdlgen --pomdp " + kExample + " --policy " + prefix + ".policy.json --bind " + dir +
+                "room_clearing.bind.json -o " + mission).code, 0);
+  CmdResult v = run("verify " + mission + " --format json");
+  ASSERT_EQ(v.code, 0) << v.out;
+  auto j = nlohmann::json::parse(v.out);
+  EXPECT_TRUE(j["diagnostics"].empty()) << v.out;
+  CmdResult c = run("cdl check " + mission + " --json");
+  EXPECT_EQ(c.code, 0);
+}
+
 }  // namespace

@@ -31,6 +31,16 @@ Expected<Model> loadModel(const std::string& path) {
   return model;
 }
 
+// Reads a policy and checks that it is a closed controller of `model`.
+Expected<PolicyGraph> loadPolicy(const std::string& path, const Model& model) {
+  auto graph = readPolicyFile(path, model);
+  if (!graph) return graph;
+  if (auto c = checkClosed(model, *graph); !c) {
+    return Error{ErrorCode::kBadInput, c.error().message, SourceLocation{path, 0, 0}};
+  }
+  return graph;
+}
+
 struct InfoArgs {
   std::string model;
   bool json = false;
@@ -199,11 +209,8 @@ struct EvalArgs {
 int runEval(const EvalArgs& args) {
   auto model = loadModel(args.model);
   if (!model) return fail(model.error());
-  auto graph = readPolicyFile(args.policy, *model);
+  auto graph = loadPolicy(args.policy, *model);
   if (!graph) return fail(graph.error());
-  if (auto c = checkClosed(*model, *graph); !c) {
-    return fail(Error{ErrorCode::kBadInput, c.error().message, SourceLocation{args.policy, 0, 0}});
-  }
   const bool do_exact = args.exact || args.sims == 0;
   const int sims = args.sims > 0 ? args.sims : (args.exact ? 0 : 1000);
   nlohmann::ordered_json j;
@@ -259,11 +266,8 @@ struct DotArgs {
 int runDot(const DotArgs& args) {
   auto model = loadModel(args.model);
   if (!model) return fail(model.error());
-  auto graph = readPolicyFile(args.policy, *model);
+  auto graph = loadPolicy(args.policy, *model);
   if (!graph) return fail(graph.error());
-  if (auto c = checkClosed(*model, *graph); !c) {
-    return fail(Error{ErrorCode::kBadInput, c.error().message, SourceLocation{args.policy, 0, 0}});
-  }
   auto ev = evaluateExact(*model, *graph);
   std::string text = policyGraphDot(*model, *graph, ev ? &ev->values : nullptr);
   if (auto w = writeGraph(text, args.out); !w) return fail(w.error());

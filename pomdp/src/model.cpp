@@ -109,36 +109,29 @@ Expected<void> Model::validate(double tolerance) const {
   if (static_cast<int>(transition.size()) != A) return bad("one transition matrix per action expected");
   if (O > 0 && static_cast<int>(observation.size()) != A) return bad("one observation matrix per action expected");
   if (initial_belief.size() != S) return bad("start belief has the wrong size");
+  // Every row of a stochastic matrix: entries in [0, 1], sum 1.
+  auto checkRows = [&](const SparseMatrix& m, const char* which, int a) -> Expected<void> {
+    for (int s = 0; s < S; ++s) {
+      double sum = 0.0;
+      for (SparseMatrix::InnerIterator it(m, s); it; ++it) {
+        if (!(it.value() >= -tolerance && it.value() <= 1.0 + tolerance)) {
+          return bad(fmt::format("{}: action '{}', state '{}': probability {} is not in [0, 1]", which, actions[a],
+                                 states[s], it.value()));
+        }
+        sum += it.value();
+      }
+      if (std::abs(sum - 1.0) > tolerance) {
+        return bad(fmt::format("{}: action '{}', state '{}': row sums to {}, not 1", which, actions[a], states[s], sum));
+      }
+    }
+    return {};
+  };
   for (int a = 0; a < A; ++a) {
     if (transition[a].rows() != S || transition[a].cols() != S) return bad("transition matrix has the wrong shape");
-    for (int s = 0; s < S; ++s) {
-      double sum = 0.0;
-      for (SparseMatrix::InnerIterator it(transition[a], s); it; ++it) {
-        if (!(it.value() >= -tolerance && it.value() <= 1.0 + tolerance)) {
-          return bad(fmt::format("T: action '{}', state '{}': probability {} is not in [0, 1]", actions[a],
-                                 states[s], it.value()));
-        }
-        sum += it.value();
-      }
-      if (std::abs(sum - 1.0) > tolerance) {
-        return bad(fmt::format("T: action '{}', state '{}': row sums to {}, not 1", actions[a], states[s], sum));
-      }
-    }
+    if (auto r = checkRows(transition[a], "T", a); !r) return r;
     if (O == 0) continue;
     if (observation[a].rows() != S || observation[a].cols() != O) return bad("observation matrix has the wrong shape");
-    for (int s = 0; s < S; ++s) {
-      double sum = 0.0;
-      for (SparseMatrix::InnerIterator it(observation[a], s); it; ++it) {
-        if (!(it.value() >= -tolerance && it.value() <= 1.0 + tolerance)) {
-          return bad(fmt::format("O: action '{}', state '{}': probability {} is not in [0, 1]", actions[a],
-                                 states[s], it.value()));
-        }
-        sum += it.value();
-      }
-      if (std::abs(sum - 1.0) > tolerance) {
-        return bad(fmt::format("O: action '{}', state '{}': row sums to {}, not 1", actions[a], states[s], sum));
-      }
-    }
+    if (auto r = checkRows(observation[a], "O", a); !r) return r;
   }
   double b0 = initial_belief.sum();
   if (std::abs(b0 - 1.0) > tolerance || initial_belief.minCoeff() < -tolerance) {
