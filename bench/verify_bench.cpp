@@ -1,7 +1,15 @@
 // mforge verify on a generated 1000-state mission (issue 3: under 50 ms). Three timings:
 // the whole front end + checks (what `mforge verify` does after reading the file), lowering alone
 // for comparison, and the checks alone on the lowered IR. Results: docs/benchmarks/verify.md.
+//
+// `verify_bench --write-mission OUT.cdl [--states N]` writes the generated mission (default 1000
+// states) instead of benchmarking, for timing the whole `mforge verify OUT.cdl` process.
 #include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
 
 #include "mforge/cdlgen/frontend.hpp"
 #include "mforge/verify/verify.hpp"
@@ -49,6 +57,34 @@ void BM_VerifyIr(benchmark::State& state) {
 }
 BENCHMARK(BM_VerifyIr)->Arg(1000)->Unit(benchmark::kMillisecond);
 
+// --write-mission OUT [--states N]: 0 when written, -1 when the flag is absent, 1 on an error.
+int writeMission(int argc, char** argv) {
+  const char* out = nullptr;
+  int states = 1000;
+  for (int i = 1; i < argc; ++i) {
+    if (std::strcmp(argv[i], "--write-mission") == 0 && i + 1 < argc) out = argv[++i];
+    else if (std::strcmp(argv[i], "--states") == 0 && i + 1 < argc) states = std::atoi(argv[++i]);
+  }
+  if (!out) return -1;
+  std::string text = mforge::bench::generateChainMission(states);
+  std::FILE* f = std::fopen(out, "wb");
+  bool ok = f && std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  if (f && std::fclose(f) != 0) ok = false;
+  if (!ok) {
+    std::fprintf(stderr, "verify_bench: cannot write %s\n", out);
+    return 1;
+  }
+  std::fprintf(stderr, "%s: %d-state mission, %zu bytes\n", out, states < 3 ? 3 : states, text.size());
+  return 0;
+}
+
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  if (int rc = writeMission(argc, argv); rc >= 0) return rc;
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

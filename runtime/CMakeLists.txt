@@ -1,5 +1,5 @@
-# The robot runtime (a separate product: C++17, no dependencies). For now it holds the mission IR,
-# header-only, shared with the tools that produce and check missions.
+# The robot runtime (a separate product: C++17, no dependencies; docs/runtime.md): the mission IR
+# (header-only, shared with the tools that produce and check missions) and the executor library.
 add_library(mforge_runtime_ir INTERFACE)
 add_library(mforge::runtime_ir ALIAS mforge_runtime_ir)
 target_include_directories(mforge_runtime_ir INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -11,3 +11,23 @@ target_link_libraries(mforge_runtime_ir_check PRIVATE mforge::runtime_ir)
 set_target_properties(mforge_runtime_ir_check PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON)
 target_compile_options(mforge_runtime_ir_check PRIVATE -fno-exceptions -fno-rtti)
 mforge_apply_common(mforge_runtime_ir_check)
+
+# The lean runtime (issue 4): executes the mission IR. C++17, no exceptions, no RTTI, no dependency
+# besides the standard library and the header-only IR; no allocation after Executor::init.
+add_library(mforge_runtime STATIC src/compile.cpp src/executor.cpp)
+add_library(mforge::runtime ALIAS mforge_runtime)
+target_include_directories(mforge_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(mforge_runtime PUBLIC mforge::runtime_ir)
+set_target_properties(mforge_runtime PROPERTIES CXX_STANDARD 17 CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+mforge_apply_common(mforge_runtime)
+target_compile_options(mforge_runtime PRIVATE -std=c++17 -fno-exceptions -fno-rtti -Wall -Wextra -Werror
+                                              -ffp-contract=off)
+
+# Tests (may use exceptions and GoogleTest). The allocation-counting test replaces the global
+# operator new/delete, so it is a binary of its own.
+mforge_add_test(mforge_runtime_tests
+  SOURCES tests/math_test.cpp tests/primitives_test.cpp tests/fsa_test.cpp tests/end_to_end_test.cpp
+  DEPS mforge::runtime mforge::cdlgen)
+mforge_add_test(mforge_runtime_alloc_tests
+  SOURCES tests/alloc_test.cpp
+  DEPS mforge::runtime)

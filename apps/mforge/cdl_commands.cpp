@@ -12,6 +12,9 @@
 #include "mforge/cdlgen/writer.hpp"
 
 namespace mforge::cli {
+
+void preferHugePageHeap();  // verify_commands.cpp: the heap set up for a large front-end run
+
 namespace {
 
 struct CdlArgs {
@@ -83,6 +86,7 @@ int countStates(const runtime::Fsa& f) {
 }
 
 int runCheck(const CdlArgs& a) {
+  preferHugePageHeap();
   auto loaded = cdl::loadMissionFile(a.file, libraryOptions(a));
   if (!loaded) return fail(loaded.error());
   printWarnings(loaded->warnings, a.file);

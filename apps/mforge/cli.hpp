@@ -40,5 +40,6 @@ void registerPomdpCommands(CLI::App& app, Dispatcher& dispatcher);
 void registerCdlCommands(CLI::App& app, Dispatcher& dispatcher);      // cdl check|fmt|dot, cdlgen
 void registerVerifyCommands(CLI::App& app, Dispatcher& dispatcher);   // verify
 void registerCdlgenCommands(CLI::App& app, Dispatcher& dispatcher);   // cdlgen
+void registerSimCommands(CLI::App& app, Dispatcher& dispatcher);      // sim field|show|info
 
 }  // namespace mforge::cli

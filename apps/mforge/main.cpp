@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   registerCdlCommands(app, dispatcher);
   registerVerifyCommands(app, dispatcher);
   registerCdlgenCommands(app, dispatcher);
+  registerSimCommands(app, dispatcher);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

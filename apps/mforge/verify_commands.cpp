@@ -12,7 +12,48 @@
 #include "cli.hpp"
 #include "mforge/verify/verify.hpp"
 
+#if defined(__linux__) && defined(__GLIBC__)
+#include <malloc.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cstdint>
+#endif
+
 namespace mforge::cli {
+
+// The CDL front end of a large mission (docs/benchmarks/verify.md: 1000 states, 417 kB) touches
+// ~20 MB of fresh heap: tokens, the syntax tree and its copy in the symbol table, the Mission IR.
+// In a short-lived process each first touch of a 4 kB page is a page fault, and on a VM those cost
+// more than the parsing itself. So, once per process: let the heap grow in one large step and ask
+// for transparent huge pages on it (what GLIBC_TUNABLES=glibc.malloc.hugetlb=1 does), making the
+// faults 2 MB each. Large blocks come from that heap too instead of separate mmaps, and freed memory
+// stays in it for reuse. Only the address space grows; no memory is touched in advance. A no-op
+// outside Linux/glibc, and when the kernel has THP disabled (madvise just fails).
+void preferHugePageHeap() {
+#if defined(__linux__) && defined(__GLIBC__)
+  static bool done = false;
+  if (done) return;
+  done = true;
+  constexpr std::size_t kHuge = std::size_t{2} << 20;
+  constexpr std::size_t kPad = std::size_t{64} << 20;
+  mallopt(M_MMAP_THRESHOLD, 256 << 20);  // large vectors from the (huge-page) heap, too
+  mallopt(M_TRIM_THRESHOLD, 512 << 20);  // keep freed memory for reuse rather than shrinking the heap
+  mallopt(M_TOP_PAD, static_cast<int>(kPad));
+  auto* old_top = static_cast<char*>(sbrk(0));
+  // Grows the heap by kHuge + kPad. Through a volatile pointer: the compiler may drop an unused
+  // malloc/free pair.
+  void* volatile probe = std::malloc(kHuge);
+  auto* new_top = static_cast<char*>(sbrk(0));
+  std::free(probe);
+  if (old_top == reinterpret_cast<char*>(-1) || new_top == reinterpret_cast<char*>(-1) || new_top <= old_top)
+    return;
+  auto lo = (reinterpret_cast<std::uintptr_t>(old_top) + kHuge - 1) & ~(kHuge - 1);
+  auto hi = reinterpret_cast<std::uintptr_t>(new_top) & ~(kHuge - 1);
+  if (hi > lo) (void)madvise(reinterpret_cast<void*>(lo), hi - lo, MADV_HUGEPAGE);
+#endif
+}
+
 namespace {
 
 struct VerifyArgs {
@@ -41,6 +82,7 @@ void print(const std::vector<verify::Diagnostic>& diags, const std::string& form
 }
 
 int runVerify(const VerifyArgs& a) {
+  preferHugePageHeap();
   std::string format = a.json ? "json" : a.format;
   if (a.fix != !a.out.empty())
     return fail(Error{ErrorCode::kUsage, "--fix and -o go together: --fix -o OUT.cdl", {}});

@@ -2,8 +2,12 @@
 #include "mforge/cdlgen/lexer.hpp"
 
 #include <array>
+#include <bit>
 #include <cctype>
+#include <cstdint>
 #include <cstring>
+#include <string>
+#include <utility>
 
 namespace mforge::cdl {
 namespace {
@@ -19,10 +23,21 @@ constexpr std::array<const char*, 21> kExactKeywords = {
     "actuator", "binds", "const", "CheckBox", "RadioBox", "SliderBar", "TwoPoints",
     "TwoWorldPoints", "TypeInBox", "TypeInNum", "MinMaxNum", "MinMaxText"};
 
+// For each word length, the keywords of that length: bit i for kDeclKeywords[i], bit 20 + i for
+// kExactKeywords[i] (the lookup order). Most identifiers match no keyword's length, or only a few.
+constexpr std::size_t kMaxKeywordLength = 15;
+constexpr std::array<std::uint64_t, kMaxKeywordLength + 1> kByLength = [] {
+  std::array<std::uint64_t, kMaxKeywordLength + 1> out{};
+  for (std::size_t i = 0; i < kDeclKeywords.size(); ++i)
+    out[std::char_traits<char>::length(kDeclKeywords[i])] |= std::uint64_t{1} << i;
+  for (std::size_t i = 0; i < kExactKeywords.size(); ++i)
+    out[std::char_traits<char>::length(kExactKeywords[i])] |= std::uint64_t{1} << (kDeclKeywords.size() + i);
+  return out;
+}();
+
+// `b` of length `a.size()`, without regard to case.
 bool equalsNoCase(std::string_view a, const char* b) {
-  std::size_t n = std::strlen(b);
-  if (a.size() != n) return false;
-  for (std::size_t i = 0; i < n; ++i)
+  for (std::size_t i = 0; i < a.size(); ++i)
     if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i])))
       return false;
   return true;
@@ -31,53 +46,85 @@ bool equalsNoCase(std::string_view a, const char* b) {
 bool identStart(char c) { return std::isalpha(static_cast<unsigned char>(c)) || c == '_'; }
 bool identChar(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; }
 
+bool plainSpace(char c) { return c == ' ' || c == '\t' || c == '\r'; }
+
+// One pass over the text. Line/column bookkeeping is MissionLab's: a column per byte, `#` starts a
+// cpp line only while nothing but ' ', '\t', '\r' precedes it on its line. The hot loops (spaces,
+// words, numbers, line comments, labels, initializers) work on locals and update the position once.
 class Lexer {
  public:
   Lexer(std::string_view text, const std::string& file) : text_(text), file_(file) {}
 
   std::vector<Token> run() {
     std::vector<Token> out;
+    // About one token per 5 bytes in cfgedit's output: reserve once instead of regrowing (and
+    // moving every token) a dozen times on a large mission.
+    out.reserve(text_.size() / 4 + 16);
     while (true) {
-      skipSpace();
-      SourceLocation here = loc();
-      if (pos_ >= text_.size()) {
-        out.push_back(Token{Tok::kEnd, "", here});
-        return out;
-      }
-      char c = text_[pos_];
-      if (c == '{') {
-        out.push_back(Token{Tok::kInit, delimited('{', '}', "initializer"), here});
-      } else if (c == '|') {
-        out.push_back(Token{Tok::kLabel, delimited('|', '|', "label"), here});
-      } else if (c == '"') {
-        out.push_back(Token{Tok::kString, quoted(), here});
-      } else if (c == '%') {
-        advance();
-        if (pos_ >= text_.size() || !identStart(text_[pos_]))
-          throw InputError{badInput(here, "expected a parameter name after '%'")};
-        out.push_back(Token{Tok::kPercent, word(), here});
-      } else if (c == '$') {
-        advance();
-        if (pos_ >= text_.size() || !identChar(text_[pos_]))
-          throw InputError{badInput(here, "expected a name after '$'")};
-        out.push_back(Token{Tok::kIdent, "$" + word(), here});
-      } else if (identStart(c)) {
-        std::string w = word();
-        if (const char* kw = keywordSpelling(w)) out.push_back(Token{Tok::kKeyword, kw, here});
-        else out.push_back(Token{Tok::kIdent, std::move(w), here});
-      } else if (std::isdigit(static_cast<unsigned char>(c)) ||
-                 ((c == '-' || c == '+' || c == '.') && pos_ + 1 < text_.size() &&
-                  (std::isdigit(static_cast<unsigned char>(text_[pos_ + 1])) ||
-                   (text_[pos_ + 1] == '.' && c != '.')))) {
-        out.push_back(Token{Tok::kNumber, number(), here});
-      } else if (std::strchr("()[]<>,;=^:.", c) != nullptr) {
-        advance();
-        out.push_back(Token{Tok::kPunct, std::string(1, c), here});
+      Token& t = out.emplace_back();
+      next(t);
+      if (t.kind == Tok::kEnd) return out;
+    }
+  }
+
+  // Fills `t` (a default-constructed token) with the next token; kEnd at the end of the text.
+  void next(Token& t) {
+    skipSpace();
+    t.where.file = file_;
+    t.where.line = line_;
+    t.where.col = col_;
+    if (pos_ >= text_.size()) {
+      t.kind = Tok::kEnd;
+      return;
+    }
+    char c = text_[pos_];
+    if (c == '{') {
+      t.kind = Tok::kInit;
+      delimited('{', '}', "initializer", t.text);
+    } else if (c == '|') {
+      t.kind = Tok::kLabel;
+      delimited('|', '|', "label", t.text);
+    } else if (c == '"') {
+      t.kind = Tok::kString;
+      t.text = quoted();
+    } else if (c == '%') {
+      advance();
+      if (pos_ >= text_.size() || !identStart(text_[pos_]))
+        throw InputError{badInput(t.where, "expected a parameter name after '%'")};
+      t.kind = Tok::kPercent;
+      t.text.assign(word());
+    } else if (c == '$') {
+      advance();
+      if (pos_ >= text_.size() || !identChar(text_[pos_]))
+        throw InputError{badInput(t.where, "expected a name after '$'")};
+      std::string_view w = word();
+      t.kind = Tok::kIdent;
+      t.text.reserve(w.size() + 1);
+      t.text += '$';
+      t.text += w;
+    } else if (identStart(c)) {
+      std::string_view w = word();
+      if (const char* kw = keywordSpelling(w)) {
+        t.kind = Tok::kKeyword;
+        t.text = kw;
       } else {
-        std::string shown = std::isprint(static_cast<unsigned char>(c)) ? std::string(1, c)
-                                                                       : "\\x" + hex(c);
-        throw InputError{badInput(here, "unexpected character '" + shown + "'")};
+        t.kind = Tok::kIdent;
+        t.text.assign(w);
       }
+    } else if (std::isdigit(static_cast<unsigned char>(c)) ||
+               ((c == '-' || c == '+' || c == '.') && pos_ + 1 < text_.size() &&
+                (std::isdigit(static_cast<unsigned char>(text_[pos_ + 1])) ||
+                 (text_[pos_ + 1] == '.' && c != '.')))) {
+      t.kind = Tok::kNumber;
+      t.text.assign(number());
+    } else if (std::strchr("()[]<>,;=^:.", c) != nullptr) {  // strchr matches '\0' too
+      advance();
+      t.kind = Tok::kPunct;
+      t.text.assign(1, c);
+    } else {
+      std::string shown = std::isprint(static_cast<unsigned char>(c)) ? std::string(1, c)
+                                                                     : "\\x" + hex(c);
+      throw InputError{badInput(t.where, "unexpected character '" + shown + "'")};
     }
   }
 
@@ -97,27 +144,52 @@ class Lexer {
       at_line_start_ = true;
     } else {
       ++col_;
-      if (text_[pos_] != ' ' && text_[pos_] != '\t' && text_[pos_] != '\r') at_line_start_ = false;
+      if (!plainSpace(text_[pos_])) at_line_start_ = false;
     }
     ++pos_;
   }
 
+  // Moves over [pos_, end), which holds no '\n' and at least one byte that is not a plain space.
+  void skipLineChars(std::size_t end) {
+    col_ += static_cast<int>(end - pos_);
+    pos_ = end;
+    at_line_start_ = false;
+  }
+
+  // The end of the line that `from` is on (the position of its '\n', or the end of the text).
+  std::size_t lineEnd(std::size_t from) const {
+    std::size_t nl = text_.find('\n', from);
+    return nl == std::string_view::npos ? text_.size() : nl;
+  }
+
   void skipSpace() {
-    while (pos_ < text_.size()) {
-      char c = text_[pos_];
-      if (c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v') {
+    const char* p = text_.data();
+    const std::size_t n = text_.size();
+    while (pos_ < n) {
+      char c = p[pos_];
+      if (plainSpace(c)) {
+        std::size_t i = pos_ + 1;
+        while (i < n && plainSpace(p[i])) ++i;
+        col_ += static_cast<int>(i - pos_);
+        pos_ = i;
+      } else if (c == '\n') {
+        ++line_;
+        col_ = 1;
+        at_line_start_ = true;
+        ++pos_;
+      } else if (c == '\f' || c == '\v') {
         advance();
       } else if (c == '#' && at_line_start_) {
         // C preprocessor marker (MissionLab ran cpp first): ignore the whole line.
-        while (pos_ < text_.size() && text_[pos_] != '\n') advance();
-      } else if (c == '/' && pos_ + 1 < text_.size() && text_[pos_ + 1] == '/') {
-        while (pos_ < text_.size() && text_[pos_] != '\n') advance();
-      } else if (c == '/' && pos_ + 1 < text_.size() && text_[pos_ + 1] == '*') {
+        skipLineChars(lineEnd(pos_));
+      } else if (c == '/' && pos_ + 1 < n && p[pos_ + 1] == '/') {
+        skipLineChars(lineEnd(pos_));
+      } else if (c == '/' && pos_ + 1 < n && p[pos_ + 1] == '*') {
         SourceLocation start = loc();
         advance();
         advance();
-        while (pos_ + 1 < text_.size() && !(text_[pos_] == '*' && text_[pos_ + 1] == '/')) advance();
-        if (pos_ + 1 >= text_.size()) throw InputError{badInput(start, "unterminated comment")};
+        while (pos_ + 1 < n && !(p[pos_] == '*' && p[pos_ + 1] == '/')) advance();
+        if (pos_ + 1 >= n) throw InputError{badInput(start, "unterminated comment")};
         advance();
         advance();
         at_line_start_ = false;
@@ -127,53 +199,80 @@ class Lexer {
     }
   }
 
-  std::string word() {
+  // A name at pos_ (at least one identifier character there); the view is into the text.
+  std::string_view word() {
+    const char* p = text_.data();
+    const std::size_t n = text_.size();
     std::size_t start = pos_;
+    std::size_t i = pos_;
     // cfgedit builds robot names from file names, so '-' may occur inside a name (`sample-3dRobot1`).
-    while (pos_ < text_.size() &&
-           (identChar(text_[pos_]) ||
-            (text_[pos_] == '-' && pos_ + 1 < text_.size() && identChar(text_[pos_ + 1]))))
-      advance();
+    while (i < n && (identChar(p[i]) || (p[i] == '-' && i + 1 < n && identChar(p[i + 1])))) ++i;
     // A trailing '*' marks a name hidden from cfgedit's menus (`SurveyRoom*:[`); `*/` is a comment end.
-    if (pos_ < text_.size() && text_[pos_] == '*' && !(pos_ + 1 < text_.size() && text_[pos_ + 1] == '/')) advance();
-    return std::string(text_.substr(start, pos_ - start));
+    if (i < n && p[i] == '*' && !(i + 1 < n && p[i + 1] == '/')) ++i;
+    if (i > start) skipLineChars(i);
+    return text_.substr(start, i - start);
   }
 
-  std::string number() {
+  std::string_view number() {
+    const char* p = text_.data();
+    const std::size_t n = text_.size();
+    auto digit = [&](std::size_t i) { return std::isdigit(static_cast<unsigned char>(p[i])) != 0; };
     std::size_t start = pos_;
-    if (text_[pos_] == '-' || text_[pos_] == '+') advance();
-    while (pos_ < text_.size() &&
-           (std::isdigit(static_cast<unsigned char>(text_[pos_])) || text_[pos_] == '.'))
-      advance();
-    if (pos_ < text_.size() && (text_[pos_] == 'e' || text_[pos_] == 'E') && pos_ + 1 < text_.size() &&
-        (std::isdigit(static_cast<unsigned char>(text_[pos_ + 1])) || text_[pos_ + 1] == '-' ||
-         text_[pos_ + 1] == '+')) {
-      advance();
-      if (text_[pos_] == '-' || text_[pos_] == '+') advance();
-      while (pos_ < text_.size() && std::isdigit(static_cast<unsigned char>(text_[pos_]))) advance();
+    std::size_t i = pos_;
+    if (p[i] == '-' || p[i] == '+') ++i;
+    while (i < n && (digit(i) || p[i] == '.')) ++i;
+    if (i < n && (p[i] == 'e' || p[i] == 'E') && i + 1 < n && (digit(i + 1) || p[i + 1] == '-' || p[i + 1] == '+')) {
+      ++i;
+      if (p[i] == '-' || p[i] == '+') ++i;
+      while (i < n && digit(i)) ++i;
     }
-    return std::string(text_.substr(start, pos_ - start));
+    if (i > start) skipLineChars(i);
+    return text_.substr(start, i - start);
   }
 
-  // Text between `open` and `close`; double-quoted strings inside may contain `close`.
-  std::string delimited(char open, char close, const char* what) {
-    SourceLocation start = loc();
+  // Text between `open` and `close` into `body`; double-quoted strings inside may contain `close`.
+  void delimited(char open, char close, const char* what, std::string& body) {
+    const int start_line = line_;
+    const int start_col = col_;
     advance();
-    std::size_t begin = pos_;
+    const char* p = text_.data();
+    const std::size_t n = text_.size();
+    const std::size_t begin = pos_;
+    std::size_t i = pos_;
+    int line = line_;
+    int col = col_;
+    bool at_line_start = at_line_start_;
     bool in_string = false;
-    while (pos_ < text_.size()) {
-      char c = text_[pos_];
-      if (open == '{' && c == '"') in_string = !in_string;
-      else if (!in_string && c == close) break;
-      else if (open == '{' && !in_string && c == '{')
+    for (; i < n; ++i) {
+      char c = p[i];
+      if (open == '{' && c == '"') {
+        in_string = !in_string;
+      } else if (!in_string && c == close) {
+        break;
+      } else if (open == '{' && !in_string && c == '{') {
+        pos_ = i;
+        line_ = line;
+        col_ = col;
         throw InputError{badInput(loc(), std::string("'{' inside an ") + what)};
-      advance();
+      }
+      if (c == '\n') {
+        ++line;
+        col = 1;
+        at_line_start = true;
+      } else {
+        ++col;
+        if (!plainSpace(c)) at_line_start = false;
+      }
     }
-    if (pos_ >= text_.size())
-      throw InputError{badInput(start, std::string("unterminated ") + what + " (missing '" + close + "')")};
-    std::string body(text_.substr(begin, pos_ - begin));
+    if (i >= n)
+      throw InputError{badInput(SourceLocation{file_, start_line, start_col},
+                                std::string("unterminated ") + what + " (missing '" + close + "')")};
+    pos_ = i;
+    line_ = line;
+    col_ = col;
+    at_line_start_ = at_line_start;
+    body.assign(p + begin, i - begin);
     advance();
-    return body;
   }
 
   std::string quoted() {
@@ -207,10 +306,16 @@ class Lexer {
 }  // namespace
 
 const char* keywordSpelling(std::string_view word) {
-  for (const char* k : kDeclKeywords)
-    if (equalsNoCase(word, k)) return k;
-  for (const char* k : kExactKeywords)
-    if (word == k) return k;
+  if (word.size() > kMaxKeywordLength) return nullptr;
+  for (std::uint64_t m = kByLength[word.size()]; m != 0; m &= m - 1) {
+    auto i = static_cast<std::size_t>(std::countr_zero(m));
+    if (i < kDeclKeywords.size()) {
+      if (equalsNoCase(word, kDeclKeywords[i])) return kDeclKeywords[i];
+    } else if (const char* k = kExactKeywords[i - kDeclKeywords.size()];
+               std::memcmp(word.data(), k, word.size()) == 0) {
+      return k;
+    }
+  }
   return nullptr;
 }
 

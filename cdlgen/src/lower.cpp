@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <map>
 #include <set>
+#include <unordered_map>
 
 namespace mforge::cdl {
 namespace {
@@ -242,7 +243,7 @@ class Lowerer {
         setParam(bp_params, l.name, v.text, true);
       }
     }
-    o.bp_parameters = sorted(bp_params.items);
+    o.bp_parameters = sorted(std::move(bp_params.items));
     if (const Parameter* p = runtime::findParameter(o.bp_parameters, "base_vel"); p && p->value.kind == runtime::ValueKind::kNumber)
       o.drive.bp_base_vel = p->value.number;
     if (!act) fail(bp.where, "binding point " + (bp_name.empty() ? bp.name : bp_name) + " is not bound to an actuator (`bound_to = ...`)");
@@ -267,7 +268,7 @@ class Lowerer {
         o.controller = lowerController(v);
       }
     }
-    o.parameters = sorted(settings.items);
+    o.parameters = sorted(std::move(settings.items));
     auto num = [&](const char* n, double& out) {
       const Parameter* p = runtime::findParameter(o.parameters, n);
       if (p && p->value.kind == runtime::ValueKind::kNumber) out = p->value.number;
@@ -291,8 +292,8 @@ class Lowerer {
       c.coordinator.push_back(lowerCoordinator(*b.coordinator, 0));
     } else {
       c.kind = runtime::Controller::Kind::kAgent;
-      c.agent = b.entity;
-      c.parameters = b.params;
+      c.agent = std::move(b.entity);
+      c.parameters = std::move(b.params);
     }
     return c;
   }
@@ -338,6 +339,25 @@ class Lowerer {
       if (!out.find(p.name)) out.items.push_back(p);
   }
 
+  // A library entity's defaults and GUI types depend only on its definition (and the symbol table,
+  // which does not change while lowering): computed once per definition. A mission of N states that
+  // all use GoTo walks GoTo's definition (and its helpers) once, not N times.
+  struct LibraryEntity {
+    ParamSet defaults;
+    std::map<std::string, std::string> types;
+    // merge(defaults, {}, types): sorted by name, GUI types set; what mergeSorted starts from.
+    std::vector<Parameter> merged;
+  };
+  const LibraryEntity& libraryEntity(const NamedDef& d) {
+    auto it = entities_.find(&d);
+    if (it != entities_.end()) return it->second;
+    LibraryEntity le;
+    entityDefaults(d.expr, le.defaults, 0);
+    collectGuiTypes(d.expr, le.types, 0);
+    le.merged = merge(le.defaults, ParamSet{}, le.types);
+    return entities_.emplace(&d, std::move(le)).first->second;
+  }
+
   // Resolves an expression to its behavior; `overrides` are the mission's pushed-up values from the
   // enclosing groups, outermost first (the outermost wins).
   Behavior resolve(const Expr& e, int depth, ParamSet overrides = {}, bool outer = true) {
@@ -348,7 +368,7 @@ class Lowerer {
       case Expr::Kind::kRef: {
         const NamedDef* d = sym_.findNamed(e.name);
         if (d && d->library == "mission") {
-          Behavior inner = resolve(d->expr, depth + 1, overrides, false);
+          Behavior inner = resolve(d->expr, depth + 1, std::move(overrides), false);
           if (outer) inner.label = e.label;
           inner.group = d->name;  // the outermost mission group names the state's group
           return inner;
@@ -356,11 +376,8 @@ class Lowerer {
         if (d) {
           b.entity = e.name;
           b.defined_in = d->library + ":" + e.name;
-          ParamSet defaults;
-          entityDefaults(d->expr, defaults, 0);
-          std::map<std::string, std::string> types;
-          collectGuiTypes(d->expr, types, 0);
-          b.params = merge(defaults, overrides, types);
+          const LibraryEntity& le = libraryEntity(*d);
+          b.params = mergeSorted(le.merged, overrides, le.types);
           return b;
         }
         if (const ClassDef* c = sym_.findClass(e.name)) {
@@ -375,19 +392,7 @@ class Lowerer {
         fail(e.name_where, "undefined name '" + e.name + "'");
       }
       case Expr::Kind::kGroup: {
-        const Expr* member = nullptr;
-        for (const Link& l : e.args) {
-          if (!l.is_link) {
-            if (member) warn(l.where, "group has more than one member; using the last");
-            member = &l.value[0];
-            continue;
-          }
-          const Expr& v = l.value[0];
-          if (v.kind == Expr::Kind::kInit && !overrides.find(l.name))
-            overrides.items.push_back(Parameter{l.name, runtime::parseValue(v.text), "", true});
-        }
-        if (!member) fail(e.where, "group has no member (expected an assemblage or trigger after the overrides)");
-        Behavior inner = resolve(*member, depth + 1, overrides, false);
+        Behavior inner = resolveGroup(e.args, e.where, depth, std::move(overrides));
         if (outer) {
           inner.label = e.label;
           inner.group_gui = gui(e.gui);
@@ -425,6 +430,24 @@ class Lowerer {
       default:
         fail(e.where, "expected an assemblage, a trigger or a group");
     }
+  }
+
+  // A group's members and overrides (`[ %p = {v}, MEMBER ]`): the member's behavior, with the
+  // group's overrides after those of the enclosing groups.
+  Behavior resolveGroup(const std::vector<Link>& args, const SourceLocation& where, int depth, ParamSet overrides) {
+    const Expr* member = nullptr;
+    for (const Link& l : args) {
+      if (!l.is_link) {
+        if (member) warn(l.where, "group has more than one member; using the last");
+        member = &l.value[0];
+        continue;
+      }
+      const Expr& v = l.value[0];
+      if (v.kind == Expr::Kind::kInit && !overrides.find(l.name))
+        overrides.items.push_back(Parameter{l.name, runtime::parseValue(v.text), "", true});
+    }
+    if (!member) fail(where, "group has no member (expected an assemblage or trigger after the overrides)");
+    return resolve(*member, depth + 1, std::move(overrides), false);
   }
 
   // Lenient mode: a name that resolves to nothing keeps its name and the mission's overrides.
@@ -484,7 +507,30 @@ class Lowerer {
       auto it = types.find(p.name);
       if (it != types.end()) p.gui_type = it->second;
     }
-    return sorted(out.items);
+    return sorted(std::move(out.items));
+  }
+
+  // merge(defaults, overrides, types) given `base` = merge(defaults, {}, types): names are unique in
+  // both sets, so the result is `base` with each override replacing its entry's value (and marking
+  // it overridden) or inserted at its sorted place with its GUI type.
+  static std::vector<Parameter> mergeSorted(const std::vector<Parameter>& base, const ParamSet& overrides,
+                                            const std::map<std::string, std::string>& types) {
+    std::vector<Parameter> out;
+    out.reserve(base.size() + overrides.items.size());
+    out = base;
+    for (const Parameter& o : overrides.items) {
+      auto at = std::lower_bound(out.begin(), out.end(), o.name,
+                                 [](const Parameter& p, const std::string& n) { return p.name < n; });
+      if (at != out.end() && at->name == o.name) {
+        at->value = o.value;
+        at->overridden = true;
+      } else {
+        Parameter& p = *out.insert(at, o);
+        auto it = types.find(p.name);
+        if (it != types.end()) p.gui_type = it->second;
+      }
+    }
+    return out;
   }
 
   // ---- FSAs and coordinators -----------------------------------------------------------------
@@ -511,11 +557,11 @@ class Lowerer {
       const Expr& v = l.value[0];
       if (v.kind == Expr::Kind::kEmpty) fail(l.where, "state '" + s.name + "' has no behavior");
       Behavior b = resolve(v, 0);
-      s.assemblage = b.entity;
-      s.defined_in = b.defined_in;
-      s.group = b.group;
+      s.assemblage = std::move(b.entity);
+      s.defined_in = std::move(b.defined_in);
+      s.group = std::move(b.group);
       s.group_gui = b.group_gui;
-      s.parameters = b.params;
+      s.parameters = std::move(b.params);
       if (b.fsa) s.sub_fsa.push_back(lowerFsa(*b.fsa, depth + 1));
       if (b.coordinator) s.coordinator.push_back(lowerCoordinator(*b.coordinator, depth + 1));
       f.states.push_back(std::move(s));
@@ -544,14 +590,11 @@ class Lowerer {
       r.label = v.label;
       r.gui = gui(v.gui);
       r.where = pos(l.where);
-      Expr group;
-      group.kind = Expr::Kind::kGroup;
-      group.where = v.where;
-      group.args = v.args;
-      Behavior b = resolve(group, 0, {}, false);
-      r.trigger = b.entity;
-      r.defined_in = b.defined_in;
-      r.parameters = b.params;
+      // The trigger group `if [ ... ]`, resolved as a group (without copying it into one).
+      Behavior b = resolveGroup(v.args, v.where, 0, {});
+      r.trigger = std::move(b.entity);
+      r.defined_in = std::move(b.defined_in);
+      r.parameters = std::move(b.params);
       f.rules.push_back(std::move(r));
     }
     return f;
@@ -582,9 +625,9 @@ class Lowerer {
           m.parameters.push_back(Parameter{"value", runtime::parseValue(v.text), "", true});
         } else if (v.kind != Expr::Kind::kEmpty) {
           Behavior b = resolve(v, depth + 1);
-          m.agent = b.entity;
-          m.label = b.label;
-          m.parameters = b.params;
+          m.agent = std::move(b.entity);
+          m.label = std::move(b.label);
+          m.parameters = std::move(b.params);
         }
         c.members.push_back(std::move(m));
         continue;
@@ -595,7 +638,7 @@ class Lowerer {
       auto it = weights.find(m.index);
       if (m.list == "members" && it != weights.end()) m.weight = it->second;
     }
-    c.parameters = sorted(params.items);
+    c.parameters = sorted(std::move(params.items));
     return c;
   }
 
@@ -603,6 +646,7 @@ class Lowerer {
   const SymbolTable& sym_;
   std::vector<Warning>* warnings_;
   LowerOptions opt_;
+  std::unordered_map<const NamedDef*, LibraryEntity> entities_;
 };
 
 }  // namespace

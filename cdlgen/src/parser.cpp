@@ -421,7 +421,8 @@ class Parser {
       if (opt_.resolve_names && !cls && !sym_.findNamed(e.name)) fail(t.where, unknownClassMessage(e.name));
       next();  // (
       e.args = args(')');
-      expectPunct(')', ("closing the arguments of " + e.name).c_str());
+      if (!peek().punct(')')) expectPunct(')', ("closing the arguments of " + e.name).c_str());  // (message only on failure)
+      next();
       if (cls) checkParamNames(*cls, e);
     } else if (t.kind == Tok::kIdent) {
       e.kind = Expr::Kind::kRef;
@@ -519,7 +520,8 @@ class Parser {
     }
     l.gui = optGui();
     l.has_label = optLabel(l.label);
-    expectPunct('=', ("after " + std::string(l.pushed ? "%" : "") + l.name).c_str());
+    if (!peek().punct('=')) expectPunct('=', ("after " + std::string(l.pushed ? "%" : "") + l.name).c_str());
+    next();
     l.value.push_back(value());
     return l;
   }

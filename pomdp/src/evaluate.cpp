@@ -84,6 +84,11 @@ Expected<void> solvePart(const PairSystem& sys, const std::vector<std::size_t>& 
   if (opt.method != ExactOptions::Method::kIterative &&
       (opt.method == ExactOptions::Method::kDirect || static_cast<std::size_t>(n) <= opt.max_direct_unknowns)) {
     Eigen::UmfPackLU<Eigen::SparseMatrix<double, Eigen::ColMajor, int>> lu;
+    // The symmetric strategy with METIS ordering: on controller systems (a few non-zeros per row,
+    // long cycles through the graph) it fills in far less than the default unsymmetric COLAMD —
+    // measured 2.5 s vs 25 s on a 98-node hallway2 graph, 8.7 s vs 12 s on RockSample[7,8].
+    lu.umfpackControl()(UMFPACK_STRATEGY) = UMFPACK_STRATEGY_SYMMETRIC;
+    lu.umfpackControl()(UMFPACK_ORDERING) = UMFPACK_ORDERING_METIS;
     lu.compute(A);
     if (lu.info() == Eigen::Success) {
       sol = lu.solve(rhs);

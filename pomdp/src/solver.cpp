@@ -147,11 +147,14 @@ class UpperBound {
     double corner_b = b.dot(corner_);
     double best = std::min(fib, corner_b);
     if (points_.empty()) return best;
+    // A point contributes only if its support is inside b's: filter by size and by a 64-bit
+    // signature of the support before touching its entries.
+    const std::uint64_t mask_b = supportMask(b);
     for (std::size_t i = 0; i < b.index.size(); ++i) scratch_[b.index[i]] = b.prob[i];
     for (std::size_t k = 0; k < points_.size(); ++k) {
       const Point& p = points_[k];
       const double gain = p.value - p.corner;  // ≤ 0 for a useful point
-      if (gain >= 0.0) continue;
+      if (gain >= 0.0 || p.belief.index.size() > b.index.size() || (p.mask & ~mask_b) != 0) continue;
       double ratio = std::numeric_limits<double>::infinity();
       for (std::size_t i = 0; i < p.belief.index.size(); ++i) {
         double bs = scratch_[p.belief.index[i]];
@@ -178,6 +181,8 @@ class UpperBound {
       }
       return;
     }
+    // A point only helps where it is below what the bound already says there.
+    if (v >= value(b) - 1e-12 * std::max(1.0, std::abs(v))) return;
     const std::uint64_t h = b.hash();
     auto it = by_hash_.find(h);
     if (it != by_hash_.end() && points_[it->second].belief == b) {
@@ -186,7 +191,7 @@ class UpperBound {
       return;
     }
     by_hash_[h] = points_.size();
-    points_.push_back({b, v, b.dot(corner_)});
+    points_.push_back({b, v, b.dot(corner_), supportMask(b)});
   }
 
   std::size_t size() const { return points_.size(); }
@@ -201,7 +206,13 @@ class UpperBound {
     Belief belief;
     double value;
     double corner;  // b·corner_, kept current
+    std::uint64_t mask;  // supportMask(belief)
   };
+  static std::uint64_t supportMask(const Belief& b) {
+    std::uint64_t m = 0;
+    for (int s : b.index) m |= std::uint64_t{1} << (static_cast<unsigned>(s) * 2654435761u >> 26);
+    return m;
+  }
   Eigen::MatrixXd q_;  // FIB Q-values, |S|×|A|
   Vector corner_;
   std::vector<Point> points_;
@@ -353,6 +364,7 @@ class Search {
       trial_eps_ = std::max(opt_.precision, opt_.trial_gap_fraction * gap) * tighten_;
       max_reached_depth_ = 0;
       explore(root_, 0);
+      sweepLower();
       tighten_ = max_reached_depth_ == 0 ? std::max(1e-6, 0.5 * tighten_) : std::min(1.0, 2.0 * tighten_);
       ++trials_;
       maybePrune();
@@ -379,6 +391,7 @@ class Search {
  private:
   struct Expansion {
     std::vector<std::vector<Branch>> per_action;
+    std::vector<std::vector<double>> ub;  // upper bound of each branch, filled by upperQ
   };
 
   double elapsed() const { return std::chrono::duration<double>(Clock::now() - start_time_).count(); }
@@ -411,14 +424,24 @@ class Search {
   }
 
   // Q_upper(b, a) for every action; returns the best action.
-  int upperQ(const Belief& b, const Expansion& ex, std::vector<double>& q) {
-    q.assign(static_cast<std::size_t>(m_.numActions()), 0.0);
+  // Q_upper(b, a) for every action from the cached upper bounds of the branches (computed on first
+  // use); returns the best action. Cached values stay valid upper bounds as the bound tightens.
+  int upperQ(const Belief& b, Expansion& ex, std::vector<double>& q) {
+    const int A = m_.numActions();
+    if (ex.ub.empty()) {
+      ex.ub.resize(static_cast<std::size_t>(A));
+      for (int a = 0; a < A; ++a) {
+        ex.ub[a].resize(ex.per_action[a].size());
+        for (std::size_t k = 0; k < ex.per_action[a].size(); ++k) ex.ub[a][k] = ub_->value(ex.per_action[a][k].belief);
+      }
+    }
+    q.assign(static_cast<std::size_t>(A), 0.0);
     int best = 0;
-    for (int a = 0; a < m_.numActions(); ++a) {
+    for (int a = 0; a < A; ++a) {
       double v = 0.0;
       for (std::size_t i = 0; i < b.index.size(); ++i) v += b.prob[i] * m_.reward(b.index[i], a);
       double future = 0.0;
-      for (const Branch& br : ex.per_action[a]) future += br.probability * ub_->value(br.belief);
+      for (std::size_t k = 0; k < ex.per_action[a].size(); ++k) future += ex.per_action[a][k].probability * ex.ub[a][k];
       q[a] = v + m_.discount * future;
       if (q[a] > q[best]) best = a;
     }
@@ -487,24 +510,27 @@ class Search {
     expandAll(b, ex);
     std::vector<double> q;
     int a_star = upperQ(b, ex, q);
+    const double upper_b = std::min(q[a_star], ub_->value(b));
     ub_->add(b, q[a_star]);
     if (depth == 0) root_upper_ = std::min(root_upper_, q[a_star]);
     const double threshold = trial_eps_ * std::pow(m_.discount, -depth);
-    const double gap = q[a_star] - lb_.value(b);
+    const double gap = upper_b - lb_.value(b);
     if (gap > threshold && depth < max_depth_) {
       const double child_threshold = threshold / m_.discount;
-      const Branch* next = nullptr;
+      int next = -1;
       double best_excess = 0.0;
-      for (const Branch& br : ex.per_action[a_star]) {
-        double excess = br.probability * (ub_->value(br.belief) - lb_.value(br.belief) - child_threshold);
+      const auto& branches = ex.per_action[a_star];
+      for (std::size_t k = 0; k < branches.size(); ++k) {
+        double excess = branches[k].probability * (ex.ub[a_star][k] - lb_.value(branches[k].belief) - child_threshold);
         if (excess > best_excess) {
           best_excess = excess;
-          next = &br;
+          next = static_cast<int>(k);
         }
       }
-      if (next != nullptr) {
-        Belief child = next->belief;
-        explore(child, depth + 1);
+      if (next >= 0) {
+        const int explored_action = a_star;
+        explore(branches[next].belief, depth + 1);
+        ex.ub[explored_action][next] = ub_->value(branches[next].belief);
         a_star = upperQ(b, ex, q);
         ub_->add(b, q[a_star]);
         if (depth == 0) root_upper_ = std::min(root_upper_, q[a_star]);
@@ -512,6 +538,25 @@ class Search {
     }
     backupLower(b, ex);
     report(false);
+  }
+
+  // Perseus-style sweep (Spaan & Vlassis 2005): back the lower bound up at the stored beliefs,
+  // newest first. Far cheaper per belief than a trial's upper-bound work, it spreads lower-bound
+  // improvements. Budgeted in backups (sweep_ratio sweep backups per trial backup), not seconds,
+  // so runs stay deterministic.
+  void sweepLower() {
+    if (opt_.sweep_ratio <= 0.0) return;
+    std::vector<const Belief*> beliefs;
+    ub_->collectBeliefs(beliefs);
+    Expansion ex;
+    for (auto it = beliefs.rbegin(); it != beliefs.rend(); ++it) {
+      if (static_cast<double>(sweep_backups_) >= opt_.sweep_ratio * static_cast<double>(backups_ - sweep_backups_)) break;
+      if (outOfTime() || outOfBackups()) break;
+      ex.ub.clear();
+      expandAll(**it, ex);
+      backupLower(**it, ex);
+      ++sweep_backups_;
+    }
   }
 
   void maybePrune() {
@@ -522,6 +567,10 @@ class Search {
     std::vector<const Belief*> beliefs;
     beliefs.push_back(&root_);
     ub_->collectBeliefs(beliefs);
+    // The beliefs the live vectors were made at: a vector survives while it is still the best at
+    // its own witness (or at any point of the upper bound).
+    for (const auto& a : lb_.vectors())
+      if (!a.witness.empty()) beliefs.push_back(&a.witness);
     // Pruning costs |alphas|·|beliefs|: skip it when the last one, scaled, would run past the limit.
     const double work = static_cast<double>(lb_.activeCount()) * static_cast<double>(beliefs.size());
     if (opt_.time_limit_s > 0 && prune_seconds_per_work_ > 0 &&
@@ -552,6 +601,7 @@ class Search {
   std::int64_t trials_ = 0;
   std::size_t last_prune_size_ = 0;
   double prune_seconds_per_work_ = 0.0;
+  std::int64_t sweep_backups_ = 0;
   double last_report_ = -1e9;
   std::vector<std::pair<double, double>> history_;
 };

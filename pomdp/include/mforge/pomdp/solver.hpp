@@ -50,6 +50,9 @@ struct SolverOptions {
   double trial_gap_fraction = 0.5;
   // Belief-based pruning of the lower bound runs when the alpha set has grown by this factor.
   double prune_growth = 1.25;
+  // Lower-bound sweeps over the stored beliefs: at most this many sweep backups per trial backup
+  // (0 = pure HSVI trials).
+  double sweep_ratio = 6.0;
 
   Expected<void> validate() const;
 };

@@ -1,0 +1,111 @@
+// Executes a compiled Program, one control cycle per step(). init() allocates (it copies the program
+// and sizes every table); step() never allocates, never throws, and always returns a finite command
+// within max_vel.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "mforge/runtime/program.hpp"
+#include "mforge/runtime/rng.hpp"
+#include "mforge/runtime/robot_io.hpp"
+
+namespace mforge::runtime {
+
+struct ExecutorConfig {
+  std::uint64_t seed = 1;          // the RNG seed (NOISE); same seed + same frames = same commands
+  double max_sensor_age = 1.0;     // seconds: older samples (time - sample_time > this) are stale
+  bool valid() const { return isFinite(max_sensor_age) && max_sensor_age >= 0.0; }
+};
+
+enum class LogKind : std::uint8_t { kSafeStop, kRecovered, kTransition, kHalt };
+
+inline const char* toString(LogKind kind) {
+  switch (kind) {
+    case LogKind::kSafeStop: return "safe_stop";
+    case LogKind::kRecovered: return "recovered";
+    case LogKind::kTransition: return "transition";
+    case LogKind::kHalt: return "halt";
+  }
+  return "?";
+}
+
+struct LogEntry {
+  LogKind kind = LogKind::kTransition;
+  std::uint64_t cycle = 0;
+  double time = 0.0;
+  SafeStopReason reason = SafeStopReason::kNone;
+  int fsa = -1, from = -1, to = -1;  // kTransition: state indices
+  int index = -1;                  // kSafeStop: offending obstacle/object index, or -1
+};
+
+// A fixed ring of the most recent log entries (oldest overwritten).
+class Log {
+ public:
+  static constexpr int kCapacity = 256;
+  void push(const LogEntry& e) { entries_[total_ % kCapacity] = e; ++total_; }
+  std::uint64_t total() const { return total_; }
+  int size() const { return total_ < kCapacity ? static_cast<int>(total_) : kCapacity; }
+  // i-th retained entry, oldest first.
+  const LogEntry& at(int i) const {
+    std::uint64_t first = total_ < kCapacity ? 0 : total_ - kCapacity;
+    return entries_[(first + static_cast<std::uint64_t>(i)) % kCapacity];
+  }
+
+ private:
+  LogEntry entries_[kCapacity];
+  std::uint64_t total_ = 0;
+};
+
+class Executor {
+ public:
+  // Copies `program` and resets all state. Allocates; call once before the control loop. Returns
+  // false (and keeps the default config) when `config` is not valid().
+  bool init(const Program& program, const ExecutorConfig& config = {});
+
+  // One control cycle. No allocation.
+  void step(const SensorFrame& frame, Command& command);
+  // Reads a frame from `io` (a failed read is a missing pose), steps, writes the command.
+  void runCycle(RobotIo& io, SensorFrame& scratch, Command& command);
+
+  // Every top-level FSA is in a terminal state (no rules), or the program halted.
+  bool completed() const;
+  bool halted() const { return halted_; }
+  bool safeStopped() const { return safe_stop_ != SafeStopReason::kNone; }
+  std::uint64_t cycles() const { return cycle_; }
+
+  // The current state of FSA `fsa` (0 = the root FSA; sub-FSAs follow in compile order).
+  int numFsas() const { return static_cast<int>(program_.fsas.size()); }
+  int currentState(int fsa = 0) const;
+  const char* currentStateName(int fsa = 0) const;
+  const char* currentTask(int fsa = 0) const;  // the assemblage name of the current state
+  const Program& program() const { return program_; }
+  const Log& log() const { return log_; }
+
+ private:
+  SafeStopReason validate(const SensorFrame& f, int& bad_index) const;
+  Vec2 runFsa(int fsa);
+  Vec2 runBehavior(int behavior);
+  Vec2 runSchema(SchemaNode& node);
+  bool evalTrigger(int node);
+  void enterState(int fsa, int state);
+  void resetBehavior(int behavior);
+  void addEvent(EventKind kind, int object_id, int code);
+
+  Program program_;
+  ExecutorConfig config_;
+  Pcg32 rng_;
+  std::vector<std::uint32_t> past_cells_;
+  prim::PastGrid past_;
+  Log log_;
+  std::uint64_t cycle_ = 0;
+  bool have_time_ = false;
+  double last_time_ = 0.0;
+  bool halted_ = false;
+  SafeStopReason safe_stop_ = SafeStopReason::kNone;
+  // valid during step()
+  const SensorFrame* frame_ = nullptr;
+  Command* command_ = nullptr;
+};
+
+}  // namespace mforge::runtime

@@ -1,0 +1,160 @@
+// The compiled mission: flat tables of FSAs, states, rules, trigger nodes and motor-schema nodes with
+// their parameter slots, built once from the Mission IR by compile() (which may allocate). The tables
+// are never resized afterwards; the Executor (executor.hpp) steps a private copy without allocating.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mforge/runtime/math.hpp"
+#include "mforge/runtime/mission.hpp"
+#include "mforge/runtime/primitives.hpp"
+
+namespace mforge::runtime {
+
+enum class SchemaKind : std::uint8_t {
+  kMoveToGoal,       // MOVE_TO(true, GLOBAL_TO_EGOCENTRIC(goal))                 goal
+  kMoveToGoalRadius, // MOVE_TO_GOAL(GLOBAL_TO_EGOCENTRIC(goal), a=success_radius)  goal, a
+  kMoveToObject,     // MOVE_TO(IS_VALID_OBJECT(C), OBJECT_LOCATION(C))             classes, range
+  kAvoidObstacles,   // AVOID_OBSTACLES(a=sphere, b=margin, DETECT_OBSTACLES(range))
+  kSwirlObstacles,   // SWIRL_STATIC_OBSTACLES(a=sphere, b=margin, ...)
+  kAvoidObjects,     // AVOID_OBJECTS(a=sphere, b=margin, selected objects)
+  kNoise,            // NOISE(persistence)
+  kMoveToFreeSpace,  // MOVE_TO_FREE_SPACE(a=horizon, DETECT_OBSTACLES(range))
+  kMoveAhead,        // MOVE_AHEAD(a=heading)
+  kAvoidPast,        // AVOID_PAST(persistence=h, mark=m) on the robot-global grid
+};
+
+struct SchemaNode {
+  SchemaKind kind = SchemaKind::kNoise;
+  double weight = 1.0;         // COOP weight
+  double a = 0.0, b = 0.0;     // kind-specific parameters (see SchemaKind)
+  Vec2 goal;                   // world goal
+  double range = 1000.0;       // sensor range
+  std::uint32_t classes = 0;
+  bool remove_these = false;
+  int persistence = 10;
+  int mark = 10;
+  // state
+  bool fresh = true;
+  prim::NoiseState noise;
+};
+
+enum class BehaviorKind : std::uint8_t {
+  kCoop,              // sum of weight * schema over [first_schema, first_schema + num_schemas); 0 members = NOOP
+  kSubFsa,            // the output of FSA `sub_fsa`
+  kHalt,              // HALT
+  kTerminateMission,  // TERMINATE_MISSION
+  kPickUp,            // PICKUP_OBJECT(closest selected object)
+  kDrop,              // DROP_IN_BASKET(closest selected object)
+};
+
+struct Behavior {
+  BehaviorKind kind = BehaviorKind::kCoop;
+  int first_schema = 0;
+  int num_schemas = 0;
+  int sub_fsa = -1;
+  double range = 1.0;          // kPickUp / kDrop
+  std::uint32_t classes = 0;
+};
+
+enum class TriggerKind : std::uint8_t {
+  kConstant,        // value
+  kAtGoal,          // IS_AT_GOAL(true, GLOBAL_TO_EGOCENTRIC(goal), a=radius)
+  kIsAnObject,      // IS_AN_OBJECT(selected objects)
+  kNear,            // IS_AT_GOAL(IS_AN_OBJECT(sel), OBJECT_LOCATION(closest sel), a=radius)
+  kWait,            // WAIT(a=delay)
+  kMovedDistance,   // MOVED_DISTANCE(a=distance)
+  kNotProgressing,  // IS_NOT_PROGRESSING(goal, a=patient)
+  kNot, kAnd, kOr,  // children: left, right (node indices)
+};
+
+struct TriggerNode {
+  TriggerKind kind = TriggerKind::kConstant;
+  bool value = false;
+  double a = 0.0;
+  Vec2 goal;
+  double range = 1000.0;
+  std::uint32_t classes = 0;
+  bool remove_these = false;
+  int left = -1, right = -1;
+  // state
+  prim::WaitState wait;
+  prim::MovedDistanceState moved;
+  prim::NotProgressingState progress;
+  std::uint64_t evaluations = 0;  // how often it ran (tests and diagnostics)
+};
+
+struct RuleEntry {
+  int to = -1;                     // state index
+  int trigger = -1;                // root trigger node
+  int first_node = 0, num_nodes = 0;  // the rule's trigger nodes (reset at state entry)
+  std::string trigger_name;        // "AtGoal"
+};
+
+struct StateEntry {
+  std::string name;                // "Start", "$AN_396"
+  std::string label;
+  std::string assemblage;          // "GoTo"
+  int behavior = -1;
+  int first_rule = 0, num_rules = 0;   // the state's rules, file order
+  bool terminal() const { return num_rules == 0; }
+};
+
+struct FsaEntry {
+  std::string name;
+  int first_state = 0, num_states = 0;
+  int start = 0;                   // state index of Start
+  // state
+  bool started = false;
+  bool entered = false;            // a transition happened last cycle: output repeats last_out
+  int current = 0;
+  Vec2 last_out;
+  std::uint64_t transitions = 0;
+};
+
+struct DriveConfig {
+  double max_vel = 0.2;
+  double base_vel = 0.1;
+  double cautious_vel = 0.05;
+  bool cautious_mode = false;
+  bool spin_variant = false;       // DRIVE_W_SPIN
+};
+
+struct Program {
+  std::string robot_name;
+  std::vector<FsaEntry> fsas;
+  std::vector<StateEntry> states;
+  std::vector<RuleEntry> rules;
+  std::vector<TriggerNode> triggers;
+  std::vector<SchemaNode> schemas;
+  std::vector<Behavior> behaviors;
+  int root_fsa = -1;               // the movement controller is an FSA...
+  int root_behavior = -1;          // ...or a single assemblage
+  int pantilt_fsa = -1;            // the camera (PANTILT) controller, if the robot has one: an FSA...
+  int pantilt_behavior = -1;       // ...or a single assemblage
+  bool has_pantilt = false;
+  DriveConfig drive;
+  bool uses_obstacles = false;     // some node reads DETECT_OBSTACLES
+  bool uses_objects = false;       // some node reads DETECT_OBJECTS
+  bool uses_past_grid = false;
+  double max_obstacle_range = 0.0; // the farthest DETECT_OBSTACLES range any node asks for
+  double max_object_range = 0.0;
+};
+
+// Why a mission cannot be loaded: one line that names the offending state / trigger / primitive.
+struct LoadError {
+  std::string message;
+};
+
+// Compiles robot `robot_index` of `mission` (its movement output). Returns false and fills `error`
+// for anything the runtime cannot execute exactly: an unknown assemblage or trigger name, a
+// primitive the runtime does not implement (named), a parameter of the wrong type, an unknown object
+// class. Never throws.
+bool compile(const Mission& mission, int robot_index, Program& out, LoadError& error);
+
+// Object-class names (MISSIONLAB §9 / PRIMITIVES §2) -> class bits; false for an unknown name.
+bool classBitsForName(const std::string& name, std::uint32_t& bits);
+
+}  // namespace mforge::runtime

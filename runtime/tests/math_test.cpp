@@ -1,0 +1,78 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mforge/runtime/math.hpp"
+#include "mforge/runtime/rng.hpp"
+
+namespace mforge::runtime {
+namespace {
+
+TEST(RuntimeMath, SinCosMatchLibmClosely) {
+  for (int i = -7200; i <= 7200; ++i) {
+    double deg = i * 0.137;
+    // Reference in long double on the exactly reduced angle (the degree reduction is exact).
+    long double red = std::fmod(static_cast<long double>(deg), 360.0L);
+    long double rad = red * 3.14159265358979323846264338327950288L / 180.0L;
+    EXPECT_NEAR(sinDeg(deg), static_cast<double>(std::sin(rad)), 1e-15) << deg;
+    EXPECT_NEAR(cosDeg(deg), static_cast<double>(std::cos(rad)), 1e-15) << deg;
+  }
+}
+
+TEST(RuntimeMath, ExactAtRightAngles) {
+  EXPECT_EQ(sinDeg(0.0), 0.0);
+  EXPECT_EQ(cosDeg(0.0), 1.0);
+  EXPECT_EQ(sinDeg(90.0), 1.0);
+  EXPECT_EQ(cosDeg(90.0), 0.0);
+  EXPECT_EQ(cosDeg(180.0), -1.0);
+  EXPECT_EQ(sinDeg(270.0), -1.0);
+  EXPECT_EQ(sinDeg(-90.0), -1.0);
+  EXPECT_EQ(cosDeg(720.0), 1.0);
+}
+
+TEST(RuntimeMath, Atan2MatchesLibm) {
+  for (int i = 0; i < 2000; ++i) {
+    double a = i * 0.0031415 * 2.0 - 3.14;
+    for (double r : {1e-3, 0.5, 1.0, 37.0}) {
+      double x = r * std::cos(a), y = r * std::sin(a);
+      EXPECT_NEAR(atan2Deg(y, x), std::atan2(y, x) * 180.0 / kPi, 1e-12) << x << "," << y;
+    }
+  }
+  EXPECT_EQ(atan2Deg(0.0, 0.0), 0.0);
+  EXPECT_EQ(atan2Deg(0.0, 1.0), 0.0);
+  EXPECT_DOUBLE_EQ(atan2Deg(1.0, 0.0), 90.0);
+  EXPECT_DOUBLE_EQ(atan2Deg(0.0, -1.0), 180.0);
+  EXPECT_DOUBLE_EQ(atan2Deg(-1.0, 0.0), -90.0);
+  EXPECT_DOUBLE_EQ(atan2Deg(1.0, 1.0), 45.0);
+}
+
+TEST(RuntimeMath, EgocentricFrame) {
+  // Robot at (1, 1) heading north: a point to its north is ahead (+x), one to its west is left (+y).
+  Vec2 ahead = worldToEgo(Vec2(1.0, 3.0), Vec2(1.0, 1.0), 90.0);
+  EXPECT_NEAR(ahead.x, 2.0, 1e-15);
+  EXPECT_NEAR(ahead.y, 0.0, 1e-15);
+  Vec2 left = worldToEgo(Vec2(-1.0, 1.0), Vec2(1.0, 1.0), 90.0);
+  EXPECT_NEAR(left.x, 0.0, 1e-15);
+  EXPECT_NEAR(left.y, 2.0, 1e-15);
+}
+
+TEST(RuntimeMath, LengthHelpersFollowMissionLab) {
+  EXPECT_EQ(mlLength(Vec2(0.003, 0.0)), 0.0);  // 9e-6 < 1e-5
+  EXPECT_NEAR(mlLength(Vec2(0.004, 0.0)), 0.004, 1e-18);
+  EXPECT_EQ(mlUnit(Vec2(0.001, 0.001)), Vec2());
+  EXPECT_EQ(mlUnit(Vec2(3.0, 4.0)), Vec2(0.6, 0.8));
+}
+
+TEST(RuntimeRng, Pcg32ReferenceSequence) {
+  // pcg32-demo: pcg32_srandom_r(&rng, 42u, 54u).
+  Pcg32 rng(42u, 54u);
+  EXPECT_EQ(rng.next(), 0xa15c02b7u);
+  EXPECT_EQ(rng.next(), 0x7b47f409u);
+  EXPECT_EQ(rng.next(), 0xba1d3330u);
+  EXPECT_EQ(rng.next(), 0x83d2f293u);
+  EXPECT_EQ(rng.next(), 0xbfa4784bu);
+  EXPECT_EQ(rng.next(), 0xcbed606eu);
+}
+
+}  // namespace
+}  // namespace mforge::runtime

@@ -1,0 +1,85 @@
+// Geometric queries on a World for a disc robot: collisions, clearance, sensing, ray casting and the
+// obstacle coverage of the mission area. CGAL-free header; the implementation (src/geometry.cpp)
+// is the only translation unit of sim/ that includes CGAL.
+//
+// Solid things are the OBSTACLE discs and the WALL polylines (each segment; a one-point wall is a
+// post). Boundaries, rooms and other regions are drawn only; objects (OBJECT, Obj, MOVING) are
+// detectable but never collide.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "mforge/sim/world.hpp"
+
+namespace mforge::sim {
+
+inline constexpr double kRobotRadius = 0.25;  // MISSIONLAB.md §9
+
+struct Pose {
+  Vec2 position;
+  double heading = 0.0;  // radians, CCW from +x (east)
+};
+
+enum class SolidKind { kObstacle, kWall };
+
+// One solid thing: obstacle i, or segment `segment` of wall i (segment k joins points k and k+1).
+struct SolidRef {
+  SolidKind kind = SolidKind::kObstacle;
+  int index = -1;
+  int segment = 0;
+  friend bool operator==(const SolidRef&, const SolidRef&) = default;
+};
+
+// Distance from a point to the surface of the nearest solid (negative inside an obstacle disc).
+struct Clearance {
+  SolidRef solid;
+  double distance = 0.0;
+  Vec2 closest;  // nearest point of that solid's surface
+};
+
+// True when a disc of `radius` at `center` overlaps (touching counts) any solid.
+bool collides(const World& world, Vec2 center, double radius = kRobotRadius);
+// Every solid the disc overlaps, obstacles first then walls, each in file order.
+std::vector<SolidRef> collisions(const World& world, Vec2 center, double radius = kRobotRadius);
+// The nearest solid to a point, or nullopt when the world has none.
+std::optional<Clearance> nearestSolid(const World& world, Vec2 point);
+
+// What a sensor reports: a circle relative to the robot (egocentric). `offset` is the centre minus
+// the robot's position in world axes; `local` is the same vector in the robot's frame (x ahead, y
+// left). Walls are reported as the nearest point of each segment in range (radius 0).
+struct Sensed {
+  enum class Kind { kObstacle, kWall, kObject, kMoving } kind = Kind::kObstacle;
+  int index = -1;        // into obstacles / walls / objects / moving
+  int segment = 0;       // walls only
+  Vec2 offset;
+  Vec2 local;
+  double radius = 0.0;
+  double distance = 0.0;  // from the robot's centre to the circle's edge (0 when inside)
+  std::uint32_t class_bits = 0;  // objects only
+};
+
+// Solids whose surface is within `range` of the robot's centre, nearest first (ties: file order).
+std::vector<Sensed> senseObstacles(const World& world, const Pose& pose, double range);
+// Objects (static ones, and moving ones at time t) whose edge is within `range`, restricted to
+// those with a class bit in `class_mask` (all objects when class_mask is ~0u), nearest first.
+std::vector<Sensed> senseObjects(const World& world, const Pose& pose, double range,
+                                 std::uint32_t class_mask = ~0u, double t = 0.0);
+
+// First solid hit by a ray from `origin` in direction `angle` (radians) within max_range.
+struct RayHit {
+  SolidRef solid;
+  double distance = 0.0;
+  Vec2 point;
+};
+std::optional<RayHit> castRay(const World& world, Vec2 origin, double angle, double max_range);
+
+// Fraction of the mission area [0,W]x[0,H] covered by the union of the obstacle discs, measured on
+// a grid of square cells of side `cell` (cell centres tested). Grid error is O(perimeter·cell/area).
+double obstacleCoverage(const World& world, double cell);
+
+// The cell size obstacleCoverage() uses by default for an area: at most ~4M cells, at most 2 cm.
+double defaultCoverageCell(double width, double height);
+
+}  // namespace mforge::sim

@@ -1,0 +1,233 @@
+// World geometry on CGAL's exact-predicates kernel. The only translation unit of sim/ that includes
+// CGAL (its headers are heavy); everything else sees geometry.hpp.
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/intersections.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "coverage_grid.hpp"
+#include "mforge/sim/geometry.hpp"
+
+namespace mforge::sim {
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Point = Kernel::Point_2;
+using Segment = Kernel::Segment_2;
+using Ray = Kernel::Ray_2;
+using Direction = Kernel::Direction_2;
+
+Point pt(Vec2 v) { return Point(v.x, v.y); }
+Vec2 vec(const Point& p) { return Vec2{CGAL::to_double(p.x()), CGAL::to_double(p.y())}; }
+
+// Visits every wall segment (a one-point wall is a degenerate segment, i.e. a post).
+template <typename F>
+void forEachSegment(const World& world, F&& f) {
+  for (std::size_t i = 0; i < world.walls.size(); ++i) {
+    const auto& p = world.walls[i].points;
+    if (p.size() == 1) {
+      f(static_cast<int>(i), 0, p[0], p[0]);
+      continue;
+    }
+    for (std::size_t k = 0; k + 1 < p.size(); ++k) f(static_cast<int>(i), static_cast<int>(k), p[k], p[k + 1]);
+  }
+}
+
+// Squared distance from p to segment ab and the nearest point of it.
+double segmentDistance2(Vec2 p, Vec2 a, Vec2 b, Vec2* nearest) {
+  Point P = pt(p), A = pt(a), B = pt(b);
+  if (A == B) {
+    if (nearest) *nearest = a;
+    return CGAL::to_double(CGAL::squared_distance(P, A));
+  }
+  Segment s(A, B);
+  if (nearest) {
+    // Projection clamped to the segment.
+    Kernel::Vector_2 d = B - A;
+    double t = CGAL::to_double((P - A) * d) / CGAL::to_double(d.squared_length());
+    t = std::clamp(t, 0.0, 1.0);
+    *nearest = Vec2{a.x + t * (b.x - a.x), a.y + t * (b.y - a.y)};
+  }
+  return CGAL::to_double(CGAL::squared_distance(P, s));
+}
+
+double pointDistance(Vec2 a, Vec2 b) { return std::sqrt(CGAL::to_double(CGAL::squared_distance(pt(a), pt(b)))); }
+
+Vec2 toLocal(const Pose& pose, Vec2 offset) {
+  double c = std::cos(pose.heading), s = std::sin(pose.heading);
+  return Vec2{c * offset.x + s * offset.y, -s * offset.x + c * offset.y};
+}
+
+bool nearer(const Sensed& a, const Sensed& b) {
+  if (a.distance != b.distance) return a.distance < b.distance;
+  if (a.kind != b.kind) return a.kind < b.kind;
+  if (a.index != b.index) return a.index < b.index;
+  return a.segment < b.segment;
+}
+
+}  // namespace
+
+std::vector<SolidRef> collisions(const World& world, Vec2 c, double radius) {
+  std::vector<SolidRef> out;
+  Point C = pt(c);
+  for (std::size_t i = 0; i < world.obstacles.size(); ++i) {
+    const Obstacle& o = world.obstacles[i];
+    double reach = o.radius + radius;
+    if (CGAL::to_double(CGAL::squared_distance(C, pt(o.center))) <= reach * reach)
+      out.push_back(SolidRef{SolidKind::kObstacle, static_cast<int>(i), 0});
+  }
+  forEachSegment(world, [&](int wall, int seg, Vec2 a, Vec2 b) {
+    if (segmentDistance2(c, a, b, nullptr) <= radius * radius) out.push_back(SolidRef{SolidKind::kWall, wall, seg});
+  });
+  return out;
+}
+
+bool collides(const World& world, Vec2 c, double radius) {
+  Point C = pt(c);
+  for (const Obstacle& o : world.obstacles) {
+    double reach = o.radius + radius;
+    if (CGAL::to_double(CGAL::squared_distance(C, pt(o.center))) <= reach * reach) return true;
+  }
+  bool hit = false;
+  forEachSegment(world, [&](int, int, Vec2 a, Vec2 b) {
+    if (!hit && segmentDistance2(c, a, b, nullptr) <= radius * radius) hit = true;
+  });
+  return hit;
+}
+
+std::optional<Clearance> nearestSolid(const World& world, Vec2 p) {
+  std::optional<Clearance> best;
+  for (std::size_t i = 0; i < world.obstacles.size(); ++i) {
+    const Obstacle& o = world.obstacles[i];
+    double dc = pointDistance(p, o.center);
+    double d = dc - o.radius;
+    if (!best || d < best->distance) {
+      Vec2 closest = o.center;
+      if (dc > 0) closest = Vec2{o.center.x + (p.x - o.center.x) * o.radius / dc, o.center.y + (p.y - o.center.y) * o.radius / dc};
+      else closest = Vec2{o.center.x + o.radius, o.center.y};
+      best = Clearance{SolidRef{SolidKind::kObstacle, static_cast<int>(i), 0}, d, closest};
+    }
+  }
+  forEachSegment(world, [&](int wall, int seg, Vec2 a, Vec2 b) {
+    Vec2 q;
+    double d = std::sqrt(segmentDistance2(p, a, b, &q));
+    if (!best || d < best->distance) best = Clearance{SolidRef{SolidKind::kWall, wall, seg}, d, q};
+  });
+  return best;
+}
+
+std::vector<Sensed> senseObstacles(const World& world, const Pose& pose, double range) {
+  std::vector<Sensed> out;
+  for (std::size_t i = 0; i < world.obstacles.size(); ++i) {
+    const Obstacle& o = world.obstacles[i];
+    double d = std::max(0.0, pointDistance(pose.position, o.center) - o.radius);
+    if (d > range) continue;
+    Sensed s;
+    s.kind = Sensed::Kind::kObstacle;
+    s.index = static_cast<int>(i);
+    s.offset = Vec2{o.center.x - pose.position.x, o.center.y - pose.position.y};
+    s.local = toLocal(pose, s.offset);
+    s.radius = o.radius;
+    s.distance = d;
+    out.push_back(s);
+  }
+  forEachSegment(world, [&](int wall, int seg, Vec2 a, Vec2 b) {
+    Vec2 q;
+    double d = std::sqrt(segmentDistance2(pose.position, a, b, &q));
+    if (d > range) return;
+    Sensed s;
+    s.kind = Sensed::Kind::kWall;
+    s.index = wall;
+    s.segment = seg;
+    s.offset = Vec2{q.x - pose.position.x, q.y - pose.position.y};
+    s.local = toLocal(pose, s.offset);
+    s.distance = d;
+    out.push_back(s);
+  });
+  std::sort(out.begin(), out.end(), nearer);
+  return out;
+}
+
+std::vector<Sensed> senseObjects(const World& world, const Pose& pose, double range, std::uint32_t mask, double t) {
+  std::vector<Sensed> out;
+  auto consider = [&](Sensed::Kind kind, int index, Vec2 c, double r, std::uint32_t bits) {
+    if (mask != ~0u && (bits & mask) == 0) return;
+    double d = std::max(0.0, pointDistance(pose.position, c) - r);
+    if (d > range) return;
+    Sensed s;
+    s.kind = kind;
+    s.index = index;
+    s.offset = Vec2{c.x - pose.position.x, c.y - pose.position.y};
+    s.local = toLocal(pose, s.offset);
+    s.radius = r;
+    s.distance = d;
+    s.class_bits = bits;
+    out.push_back(s);
+  };
+  for (std::size_t i = 0; i < world.objects.size(); ++i)
+    consider(Sensed::Kind::kObject, static_cast<int>(i), world.objects[i].center, world.objects[i].radius,
+             world.objects[i].class_bits);
+  for (std::size_t i = 0; i < world.moving.size(); ++i)
+    consider(Sensed::Kind::kMoving, static_cast<int>(i), positionAt(world.moving[i], t), world.moving[i].radius,
+             world.moving[i].class_bits);
+  std::sort(out.begin(), out.end(), nearer);
+  return out;
+}
+
+std::optional<RayHit> castRay(const World& world, Vec2 origin, double angle, double max_range) {
+  std::optional<RayHit> best;
+  const double dx = std::cos(angle), dy = std::sin(angle);
+  auto offer = [&](SolidRef ref, double d) {
+    if (d < 0 || d > max_range) return;
+    if (!best || d < best->distance) best = RayHit{ref, d, Vec2{origin.x + d * dx, origin.y + d * dy}};
+  };
+  // Discs: |o + s·u - c|² = r², smallest s >= 0 (s = 0 when the origin is inside).
+  for (std::size_t i = 0; i < world.obstacles.size(); ++i) {
+    const Obstacle& o = world.obstacles[i];
+    double fx = origin.x - o.center.x, fy = origin.y - o.center.y;
+    double b = fx * dx + fy * dy;
+    double c = fx * fx + fy * fy - o.radius * o.radius;
+    if (c <= 0) {
+      offer(SolidRef{SolidKind::kObstacle, static_cast<int>(i), 0}, 0.0);
+      continue;
+    }
+    double disc = b * b - c;
+    if (disc < 0) continue;
+    double s = -b - std::sqrt(disc);
+    if (s >= 0) offer(SolidRef{SolidKind::kObstacle, static_cast<int>(i), 0}, s);
+  }
+  Ray ray(pt(origin), Direction(dx, dy));
+  forEachSegment(world, [&](int wall, int seg, Vec2 a, Vec2 b) {
+    SolidRef ref{SolidKind::kWall, wall, seg};
+    if (a == b) {
+      if (ray.has_on(pt(a))) offer(ref, pointDistance(origin, a));
+      return;
+    }
+    Segment s(pt(a), pt(b));
+    if (!CGAL::do_intersect(ray, s)) return;
+    auto x = CGAL::intersection(ray, s);
+    if (!x) return;
+    if (const Point* p = boost::get<Point>(&*x)) {
+      offer(ref, pointDistance(origin, vec(*p)));
+    } else if (const Segment* q = boost::get<Segment>(&*x)) {  // collinear overlap: nearer end
+      offer(ref, std::min(pointDistance(origin, vec(q->source())), pointDistance(origin, vec(q->target()))));
+    }
+  });
+  return best;
+}
+
+double defaultCoverageCell(double width, double height) {
+  return std::max(std::sqrt(width * height / 4.0e6), 0.02);
+}
+
+double obstacleCoverage(const World& world, double cell) {
+  double w = world.areaWidth(), h = world.areaHeight();
+  if (!(cell > 0)) cell = defaultCoverageCell(w, h);
+  detail::CoverageGrid grid(w, h, cell);
+  for (const Obstacle& o : world.obstacles) grid.add(o.center.x, o.center.y, o.radius, true);
+  return grid.fraction();
+}
+
+}  // namespace mforge::sim

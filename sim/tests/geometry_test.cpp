@@ -1,0 +1,170 @@
+// Collision, clearance, sensing and ray queries against hand-computed answers.
+#include <cmath>
+
+#include <gtest/gtest.h>
+
+#include "mforge/sim/geometry.hpp"
+
+namespace mforge::sim {
+namespace {
+
+// A 20x20 world: obstacle 0 at (10,10) r 1, obstacle 1 at (15,10) r 2, a wall along x = 5 from
+// y = 0 to y = 20 (two segments), a post at (18,18), a red object at (3,3) d 2, an orange one at
+// (12,3) d 1.
+World sample() {
+  auto w = readOvl(
+      "MISSION-AREA 20 20\n"
+      "OBSTACLE 10 10 1\n"
+      "OBSTACLE 15 10 2\n"
+      "WALL \"west\" 5 0 5 10 5 20\n"
+      "\n"
+      "WALL \"post\" 18 18\n"
+      "\n"
+      "OBJECT 3 3 2 Fixed red\n"
+      "OBJECT 12 3 1 Movable orange\n",
+      "g.ovl");
+  EXPECT_TRUE(w.ok()) << w.error().str();
+  return *w;
+}
+
+TEST(Geometry, DiscCollisions) {
+  World w = sample();
+  EXPECT_FALSE(collides(w, {8.7, 10}));      // 1.3 from the centre: clearance 0.3 > 0.25
+  EXPECT_TRUE(collides(w, {8.76, 10}));      // 1.24 < 1.25
+  EXPECT_TRUE(collides(w, {8.75, 10}));      // touching counts
+  EXPECT_FALSE(collides(w, {5.26, 3}));      // 0.26 from the wall
+  EXPECT_TRUE(collides(w, {5.2, 3}));
+  EXPECT_TRUE(collides(w, {18, 18.2}));      // the post
+  EXPECT_FALSE(collides(w, {3, 3}));         // objects never collide
+  EXPECT_FALSE(collides(w, {12.5, 10}, 0.0)); // a point 2.5 from both centres: outside r 1 and r 2
+}
+
+TEST(Geometry, CollisionList) {
+  World w = sample();
+  // (12.6, 10): 2.6 from obstacle 0 (reach 1.25) no; 2.4 from obstacle 1 (reach 2.25)... no.
+  EXPECT_TRUE(collisions(w, {12.6, 10}).empty());
+  // (12.5, 10) r 1.6: reaches obstacle 0 (2.5 <= 2.6) and obstacle 1 (2.5 <= 3.6).
+  auto c = collisions(w, {12.5, 10}, 1.6);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_EQ(c[0], (SolidRef{SolidKind::kObstacle, 0, 0}));
+  EXPECT_EQ(c[1], (SolidRef{SolidKind::kObstacle, 1, 0}));
+  // Straddling the joint of the west wall: both segments.
+  auto d = collisions(w, {5.1, 10});
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_EQ(d[0], (SolidRef{SolidKind::kWall, 0, 0}));
+  EXPECT_EQ(d[1], (SolidRef{SolidKind::kWall, 0, 1}));
+}
+
+TEST(Geometry, NearestSolid) {
+  World w = sample();
+  auto n = nearestSolid(w, {10, 13});
+  ASSERT_TRUE(n);
+  EXPECT_EQ(n->solid, (SolidRef{SolidKind::kObstacle, 0, 0}));
+  EXPECT_DOUBLE_EQ(n->distance, 2.0);
+  EXPECT_DOUBLE_EQ(n->closest.x, 10);
+  EXPECT_DOUBLE_EQ(n->closest.y, 11);
+  auto m = nearestSolid(w, {6, 15});
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->solid, (SolidRef{SolidKind::kWall, 0, 1}));
+  EXPECT_DOUBLE_EQ(m->distance, 1.0);
+  EXPECT_DOUBLE_EQ(m->closest.y, 15);
+  auto inside = nearestSolid(w, {15, 10.5});
+  ASSERT_TRUE(inside);
+  EXPECT_DOUBLE_EQ(inside->distance, -1.5);
+  EXPECT_FALSE(nearestSolid(World{}, {0, 0}));
+}
+
+TEST(Geometry, SenseObstaclesEgocentric) {
+  World w = sample();
+  Pose pose{{10, 7}, std::acos(-1.0) / 2};  // facing north
+  auto s = senseObstacles(w, pose, 3.0);
+  // Obstacle 0: edge at distance 2. Obstacle 1: centre (15,10), |(5,3)| = 5.83 - 2 = 3.83 > 3.
+  // Wall at x = 5: 5 m away.
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_EQ(s[0].kind, Sensed::Kind::kObstacle);
+  EXPECT_EQ(s[0].index, 0);
+  EXPECT_DOUBLE_EQ(s[0].distance, 2.0);
+  EXPECT_DOUBLE_EQ(s[0].offset.x, 0.0);
+  EXPECT_DOUBLE_EQ(s[0].offset.y, 3.0);
+  EXPECT_NEAR(s[0].local.x, 3.0, 1e-12);  // straight ahead
+  EXPECT_NEAR(s[0].local.y, 0.0, 1e-12);
+  EXPECT_DOUBLE_EQ(s[0].radius, 1.0);
+  auto far = senseObstacles(w, pose, 5.0);
+  // Obstacle 0 (2), obstacle 1 (3.83), wall segment 0 at (5,7) (5); segment 1's nearest point (5,10) is 5.83.
+  ASSERT_EQ(far.size(), 3u);
+  EXPECT_EQ(far[0].index, 0);
+  EXPECT_EQ(far[1].index, 1);
+  EXPECT_EQ(far[2].kind, Sensed::Kind::kWall);
+  EXPECT_DOUBLE_EQ(far[2].distance, 5.0);
+  EXPECT_DOUBLE_EQ(far[2].offset.x, -5.0);
+  EXPECT_NEAR(far[2].local.y, 5.0, 1e-12);  // to the left when facing north
+}
+
+TEST(Geometry, SenseObjectsByClass) {
+  World w = sample();
+  Pose pose{{7, 3}, 0};
+  auto all = senseObjects(w, pose, 10.0);
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[0].index, 0);  // red at 4 - 1 = 3
+  EXPECT_DOUBLE_EQ(all[0].distance, 3.0);
+  EXPECT_EQ(all[1].index, 1);  // orange at 5 - 0.5 = 4.5
+  EXPECT_DOUBLE_EQ(all[1].distance, 4.5);
+  auto mines = senseObjects(w, pose, 10.0, 1u << classNameBit("Mines"));
+  ASSERT_EQ(mines.size(), 1u);
+  EXPECT_EQ(mines[0].index, 1);
+  EXPECT_TRUE(senseObjects(w, pose, 2.9).empty());
+}
+
+TEST(Geometry, SenseMovingObjectsAtTime) {
+  World w = sample();
+  MovingObject m;
+  m.name = "intruder";
+  m.radius = 0.5;
+  m.color = "red";
+  m.class_bits = 1u << 1;
+  m.speed = 1;
+  m.mode = PathMode::kStop;
+  m.waypoints = {{0, 19}, {19, 19}};
+  w.moving.push_back(m);
+  Pose pose{{10, 17}, 0};
+  auto at0 = senseObjects(w, pose, 2.0, 1u << 1, 0.0);
+  EXPECT_TRUE(at0.empty());
+  auto at10 = senseObjects(w, pose, 2.0, 1u << 1, 10.0);  // at (10, 19): 2 - 0.5 = 1.5
+  ASSERT_EQ(at10.size(), 1u);
+  EXPECT_EQ(at10[0].kind, Sensed::Kind::kMoving);
+  EXPECT_DOUBLE_EQ(at10[0].distance, 1.5);
+}
+
+TEST(Geometry, RayCasting) {
+  World w = sample();
+  auto east = castRay(w, {7, 10}, 0.0, 100);
+  ASSERT_TRUE(east);
+  EXPECT_EQ(east->solid, (SolidRef{SolidKind::kObstacle, 0, 0}));
+  EXPECT_NEAR(east->distance, 2.0, 1e-12);
+  auto west = castRay(w, {7, 4}, std::acos(-1.0), 100);
+  ASSERT_TRUE(west);
+  EXPECT_EQ(west->solid.kind, SolidKind::kWall);
+  EXPECT_NEAR(west->distance, 2.0, 1e-9);
+  EXPECT_NEAR(west->point.x, 5.0, 1e-9);
+  EXPECT_FALSE(castRay(w, {7, 4}, std::acos(-1.0), 1.5));  // out of range
+  auto inside = castRay(w, {10, 10}, 1.0, 10);
+  ASSERT_TRUE(inside);
+  EXPECT_EQ(inside->distance, 0.0);
+}
+
+TEST(Geometry, CoverageOfKnownDiscs) {
+  World w;
+  w.has_area = true;
+  w.width = 10;
+  w.height = 10;
+  w.obstacles.push_back(Obstacle{{5, 5}, 2, {}});
+  double pi = std::acos(-1.0);
+  EXPECT_NEAR(obstacleCoverage(w, 0.01), pi * 4 / 100, 1e-3);
+  w.obstacles.push_back(Obstacle{{5, 5}, 1, {}});  // inside the first: union unchanged
+  EXPECT_NEAR(obstacleCoverage(w, 0.01), pi * 4 / 100, 1e-3);
+  w.obstacles.push_back(Obstacle{{0, 0}, 2, {}});  // a quarter inside the area
+  EXPECT_NEAR(obstacleCoverage(w, 0.01), pi * 5 / 100, 1e-3);
+}
+
+}  // namespace
+}  // namespace mforge::sim
