@@ -1,5 +1,6 @@
 # sim: the simulator's worlds — the World IR, the MissionLab .ovl reader/writer, geometric queries
-# for a disc robot, random obstacle fields and SVG drawings. CGAL is used by one translation unit
+# for a disc robot, random obstacle fields, SVG drawings, and the `mforge run` loop (run.hpp, which
+# steps mforge::runtime executors). CGAL is used by one translation unit
 # only (src/geometry.cpp): its headers are heavy.
 mforge_add_library(sim
   SOURCES
@@ -9,7 +10,9 @@ mforge_add_library(sim
     src/geometry.cpp
     src/field.cpp
     src/svg.cpp
-  PUBLIC_DEPS mforge::support
+    src/run.cpp
+    src/run_log.cpp
+  PUBLIC_DEPS mforge::support mforge::runtime
   PRIVATE_DEPS CGAL::CGAL fmt::fmt)
 
 file(GLOB MFORGE_SIM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)

@@ -41,5 +41,6 @@ void registerCdlCommands(CLI::App& app, Dispatcher& dispatcher);      // cdl che
 void registerVerifyCommands(CLI::App& app, Dispatcher& dispatcher);   // verify
 void registerCdlgenCommands(CLI::App& app, Dispatcher& dispatcher);   // cdlgen
 void registerSimCommands(CLI::App& app, Dispatcher& dispatcher);      // sim field|show|info
+void registerRunCommands(CLI::App& app, Dispatcher& dispatcher);      // run
 
 }  // namespace mforge::cli

@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
   registerVerifyCommands(app, dispatcher);
   registerCdlgenCommands(app, dispatcher);
   registerSimCommands(app, dispatcher);
+  registerRunCommands(app, dispatcher);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

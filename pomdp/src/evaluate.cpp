@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <unordered_set>
 
 #include <Eigen/SparseCore>
 #include <Eigen/UmfPackSupport>
@@ -205,6 +206,23 @@ Expected<ExactValue> evaluateExact(const Model& model, const PolicyGraph& graph,
   }
   result.residual = residual;
   return result;
+}
+
+std::size_t countReachablePairs(const Model& model, const PolicyGraph& graph, std::size_t limit) {
+  const std::size_t S = static_cast<std::size_t>(model.numStates());
+  PairSystem sys{model, graph, S};
+  std::unordered_set<std::size_t> seen;
+  std::vector<std::size_t> stack;
+  for (int s = 0; s < model.numStates(); ++s)
+    if (model.initial_belief[s] > 0.0 && seen.insert(sys.pairId(graph.start, s)).second) stack.push_back(sys.pairId(graph.start, s));
+  while (!stack.empty() && seen.size() < limit) {
+    std::size_t p = stack.back();
+    stack.pop_back();
+    sys.forEachTerm(static_cast<int>(p / S), static_cast<int>(p % S), [&](std::size_t q, double) {
+      if (seen.insert(q).second) stack.push_back(q);
+    });
+  }
+  return std::min(seen.size(), limit);
 }
 
 MonteCarloValue simulate(const Model& model, const PolicyGraph& graph, const MonteCarloOptions& options) {

@@ -603,6 +603,43 @@ PolicyGraph mergeByValue(const Model& model, const PolicyGraph& g, const Eigen::
   return minimise(model, out);
 }
 
+PolicyGraph mergeDominated(const Model& model, const PolicyGraph& g, const Eigen::MatrixXd& V, double tolerance) {
+  const int N = g.size();
+  const RowMatrix Vr = V;
+  const long S = Vr.cols();
+  // dominates(a, b): V(a, s) ≥ V(b, s) − tolerance for every state.
+  auto dominates = [&](int a, int b) {
+    const double* x = Vr.data() + static_cast<std::ptrdiff_t>(a) * S;
+    const double* y = Vr.data() + static_cast<std::ptrdiff_t>(b) * S;
+    for (long s = 0; s < S; ++s)
+      if (x[s] < y[s] - tolerance) return false;
+    return true;
+  };
+  // Redirect every edge into a node to a node that dominates it (policy improvement: no value is
+  // lost). Prefer the dominating node with the largest value sum, so chains collapse in one pass.
+  std::vector<int> order(static_cast<std::size_t>(N));
+  for (int n = 0; n < N; ++n) order[n] = n;
+  Vector sums = Vr.rowwise().sum();
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return sums[a] > sums[b]; });
+  std::vector<int> target(static_cast<std::size_t>(N));
+  std::vector<int> kept;
+  for (int n : order) {
+    target[n] = n;
+    for (int k : kept)
+      if (dominates(k, n)) {
+        target[n] = k;
+        break;
+      }
+    if (target[n] == n) kept.push_back(n);
+  }
+  PolicyGraph out = g;
+  for (auto& node : out.nodes)
+    for (int& s : node.successor)
+      if (s >= 0) s = target[s];
+  out.start = target[g.start];
+  return minimise(model, out);
+}
+
 PolicyGraph policyGraphFromSolution(const Model& model, const Solution& solution, const ImproveOptions& options,
                                     ImproveSummary* summary) {
   const auto t0 = Clock::now();
@@ -635,8 +672,19 @@ PolicyGraph policyGraphFromSolution(const Model& model, const Solution& solution
   //    same action whose value vectors agree within δ are merged, for a decreasing series of δ.
   PolicyGraph rec = graphFromRecords(model, solution.records, solution.alpha_record[start_alpha]);
   const std::size_t pairs = static_cast<std::size_t>(rec.size()) * static_cast<std::size_t>(model.numStates());
-  if (rec.size() <= options.max_record_nodes && pairs <= 20'000'000) {
-    rec = minimise(model, rec);
+  if (pairs <= 20'000'000) rec = minimise(model, rec);
+  if (pairs <= 200'000 && rec.size() > 50) {
+    // Collapse it by pointwise domination, which keeps its guarantee.
+    for (int pass = 0; pass < 3 && !outOfTime(); ++pass) {
+      auto full = evaluateIterative(model, rec, Eigen::MatrixXd());
+      if (!full) break;
+      PolicyGraph d = mergeDominated(model, rec, *full, 1e-12);
+      if (d.size() >= rec.size()) break;
+      rec = std::move(d);
+    }
+  }
+  if (rec.size() <= options.max_record_nodes &&
+      countReachablePairs(model, rec, options.max_record_pairs + 1) <= options.max_record_pairs) {
     Eigen::MatrixXd V;
     consider(rec, "record", &V);
     if (V.size() > 0) {

@@ -40,6 +40,10 @@ struct ExactOptions {
 
 Expected<ExactValue> evaluateExact(const Model& model, const PolicyGraph& graph, const ExactOptions& options = {});
 
+// Number of (node, state) pairs reachable from (start, supp b0), counting at most `limit`: the size
+// of the system that determines the value from b0.
+std::size_t countReachablePairs(const Model& model, const PolicyGraph& graph, std::size_t limit);
+
 struct MonteCarloOptions {
   int simulations = 1000;
   std::uint64_t seed = 1;

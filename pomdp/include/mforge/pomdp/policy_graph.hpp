@@ -65,6 +65,8 @@ struct ImproveOptions {
   std::vector<Belief> extra_beliefs;
   // Record controllers larger than this are evaluated but neither minimised nor improved.
   int max_record_nodes = 5000;
+  // ... and so are record controllers whose value from b0 involves more (node, state) pairs.
+  std::size_t max_record_pairs = 500'000;
   // Policy iteration evaluates whole value vectors: skip it above this many (node, state) pairs.
   std::size_t max_improve_pairs = 1'000'000;
   Expected<void> validate() const;
@@ -90,6 +92,10 @@ PolicyGraph graphFromWitnesses(const Model& model, const std::vector<AlphaVector
 
 // Merges nodes of the same action whose value vectors (rows of V) agree within delta everywhere.
 PolicyGraph mergeByValue(const Model& model, const PolicyGraph& graph, const Eigen::MatrixXd& V, double delta);
+
+// Redirects every edge into a node to a node whose value vector dominates it pointwise (within
+// tolerance), then minimises: by policy improvement the value never decreases.
+PolicyGraph mergeDominated(const Model& model, const PolicyGraph& graph, const Eigen::MatrixXd& V, double tolerance);
 
 // The full pipeline from a solution: record graph → minimise → improve; returns the best graph seen.
 PolicyGraph policyGraphFromSolution(const Model& model, const Solution& solution, const ImproveOptions& options,

@@ -1,0 +1,201 @@
+// mforge run: run every robot of a CDL mission in a simulated world (docs/sim.md "mforge run"):
+// the run log (docs/formats/runlog.md), an SVG of the world and trajectories, a JSON summary.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "cli.hpp"
+#include "mforge/cdlgen/frontend.hpp"
+#include "mforge/sim/run.hpp"
+#include "mforge/sim/run_log.hpp"
+#include "mforge/sim/svg.hpp"
+#include "mforge/sim/world.hpp"
+
+namespace mforge::cli {
+namespace {
+
+struct RunArgs {
+  std::string mission;
+  std::string world;
+  std::vector<std::string> libs;
+  std::uint64_t seed = 1;
+  std::int64_t max_steps = 5000;
+  std::string log;
+  bool log_obstacles = false;
+  std::string svg;
+  std::string start;
+  double dt = 1.0;
+  double sensor_range = 1000.0;
+  double sensor_noise = 0.0;
+  bool json = false;
+};
+
+// "X,Y" or "X,Y,HEADING" (degrees).
+Expected<std::vector<double>> parseStart(const std::string& text) {
+  std::vector<double> v;
+  std::stringstream ss(text);
+  std::string item;
+  auto bad = [&] { return Error{ErrorCode::kUsage, fmt::format("--start expects X,Y[,HEADING], got '{}'", text), {}}; };
+  while (std::getline(ss, item, ',')) {
+    try {
+      std::size_t n = 0;
+      double d = std::stod(item, &n);
+      if (n != item.size()) return bad();
+      v.push_back(d);
+    } catch (const std::exception&) {
+      return bad();
+    }
+  }
+  if (v.size() < 2 || v.size() > 3 || (!text.empty() && text.back() == ',')) return bad();
+  return v;
+}
+
+nlohmann::ordered_json robotJson(const sim::RobotResult& r) {
+  nlohmann::ordered_json j;
+  j["name"] = r.name;
+  j["completed"] = r.completed;
+  if (r.fsas.size() <= 1) {
+    j["final_state"] = r.final_state;
+  } else {  // several FSAs (sub-FSAs, camera): one entry per FSA
+    nlohmann::ordered_json fs = nlohmann::ordered_json::array();
+    for (const auto& f : r.fsas) fs.push_back({{"fsa", f.fsa}, {"state", f.final_state}, {"terminal", f.terminal}});
+    j["final_state"] = fs;
+  }
+  j["steps"] = r.steps;
+  j["distance"] = r.distance;
+  j["collisions"] = r.collisions;
+  j["collision_steps"] = r.collision_steps;
+  j["states_visited"] = r.states_visited;
+  j["states_total"] = r.states_total;
+  j["picked_up"] = r.picked_up;
+  j["dropped"] = r.dropped;
+  j["halted"] = r.halted;
+  j["safe_stops"] = r.safe_stops;
+  return j;
+}
+
+int runRun(const RunArgs& a) {
+  auto t0 = std::chrono::steady_clock::now();
+  sim::RunOptions o;
+  o.seed = a.seed;
+  o.max_steps = a.max_steps;
+  o.dt = a.dt;
+  o.sensor_range = a.sensor_range;
+  o.sensor_noise = a.sensor_noise;
+  o.mission_path = a.mission;
+  if (!a.start.empty()) {
+    auto s = parseStart(a.start);
+    if (!s) return fail(s.error());
+    o.start = sim::Vec2{(*s)[0], (*s)[1]};
+    if (s->size() == 3) o.start_heading_deg = (*s)[2];
+  }
+  if (auto v = o.validate(); !v) return fail(v.error());
+
+  cdl::LibraryOptions libs;
+  libs.dirs = a.libs;
+  if (libs.dirs.empty())
+    if (const char* env = std::getenv("MFORGE_CDL_LIB"); env && *env) libs.dirs.push_back(env);
+  auto loaded = cdl::loadMissionFile(a.mission, libs);
+  if (!loaded) return fail(loaded.error());
+  for (const cdl::Warning& w : loaded->warnings)
+    if (w.where.file == a.mission) std::fprintf(stderr, "%s\n", w.str().c_str());
+
+  std::vector<Error> warnings;
+  auto world = sim::readOvlFile(a.world, &warnings);
+  for (const auto& w : warnings) {
+    std::string place = w.where.str();
+    std::fprintf(stderr, "%s%swarning: %s\n", place.c_str(), place.empty() ? "" : ": ", w.message.c_str());
+  }
+  if (!world) return fail(world.error());
+
+  std::ostringstream log_text;
+  std::unique_ptr<sim::RunLogWriter> writer;
+  if (!a.log.empty()) writer = std::make_unique<sim::RunLogWriter>(log_text, a.log_obstacles);
+  auto run = sim::runMission(loaded->mission, *world, o, writer.get());
+  if (!run) return fail(run.error());
+  const sim::RunSummary& r = *run;
+
+  std::vector<std::string> inputs{a.mission, a.world};
+  if (!a.log.empty())
+    if (auto w = writeArtifact(a.log, log_text.str(), inputs); !w) return fail(w.error());
+  if (!a.svg.empty()) {
+    sim::SvgOptions svg;
+    svg.time = r.sim_time;
+    for (const auto& rr : r.robots) svg.trajectories.push_back(rr.trajectory);
+    if (auto w = writeArtifact(a.svg, sim::renderSvg(r.final_world, svg), inputs); !w) return fail(w.error());
+  }
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (a.json) {
+    nlohmann::ordered_json j;
+    j["mission"] = a.mission;
+    j["world"] = a.world;
+    j["seed"] = a.seed;
+    j["dt"] = a.dt;
+    j["outcome"] = r.completed ? "completed" : "max_steps";
+    j["completed"] = r.completed;
+    j["steps"] = r.steps;
+    j["sim_time"] = r.sim_time;
+    j["distance"] = r.distance;
+    j["collisions"] = r.collisions;
+    if (r.robots.size() == 1) {
+      j["final_state"] = robotJson(r.robots.front())["final_state"];
+    } else {
+      nlohmann::ordered_json fs = nlohmann::ordered_json::array();
+      for (const auto& rr : r.robots) fs.push_back(robotJson(rr)["final_state"]);
+      j["final_state"] = fs;
+    }
+    j["states_visited"] = r.states_visited;
+    j["states_total"] = r.states_total;
+    nlohmann::ordered_json robots = nlohmann::ordered_json::array();
+    for (const auto& rr : r.robots) robots.push_back(robotJson(rr));
+    j["robots"] = robots;
+    if (!a.log.empty()) j["log"] = a.log;
+    if (!a.svg.empty()) j["svg"] = a.svg;
+    j["time_s"] = seconds;
+    printJson(j);
+  } else {
+    std::fprintf(stderr, "%s: %s after %lld step(s) (%.6g s simulated), %zu robot(s), distance %.3f m, %lld collision(s), "
+                 "states visited %d of %d, %.2f s\n",
+                 a.mission.c_str(), r.completed ? "completed" : "stopped at --max-steps",
+                 static_cast<long long>(r.steps), r.sim_time, r.robots.size(), r.distance,
+                 static_cast<long long>(r.collisions), r.states_visited, r.states_total, seconds);
+    for (const auto& rr : r.robots)
+      std::fprintf(stderr, "  %s: final state %s, %.3f m, %lld collision(s), states %d/%d\n", rr.name.c_str(),
+                   rr.final_state.empty() ? "-" : rr.final_state.c_str(), rr.distance,
+                   static_cast<long long>(rr.collisions), rr.states_visited, rr.states_total);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void registerRunCommands(CLI::App& app, Dispatcher& dispatcher) {
+  auto a = std::make_shared<RunArgs>();
+  auto* c = app.add_subcommand("run", "Run every robot of a CDL mission in a simulated world (.ovl)");
+  c->add_option("MISSION", a->mission, "Mission .cdl")->required();
+  c->add_option("--world", a->world, "World .ovl")->required();
+  c->add_option("--lib", a->libs,
+                "Directory of CDL libraries replacing the built-in library; repeatable. Default: $MFORGE_CDL_LIB if set.");
+  c->add_option("--seed", a->seed, "Seed for NOISE and sensor noise (same seed, same run)")->capture_default_str();
+  c->add_option("--max-steps", a->max_steps, "Cycles before a run that has not completed stops")
+      ->capture_default_str()->check(CLI::Range(std::int64_t{1}, std::int64_t{100'000'000}));
+  c->add_option("--log", a->log, "Write the run log (JSON Lines, docs/formats/runlog.md)");
+  c->add_flag("--log-obstacles", a->log_obstacles, "Include the perceived obstacles in each log record");
+  c->add_option("--svg", a->svg, "Draw the world, trajectories and FSA state changes as SVG");
+  c->add_option("--start", a->start, "Start X,Y[,HEADING degrees] of robot 0 (robot k at +k m in x)");
+  c->add_option("--dt", a->dt, "Seconds per control cycle")->capture_default_str();
+  c->add_option("--sensor-range", a->sensor_range, "Sensor range in metres (each primitive applies its own)")
+      ->capture_default_str();
+  c->add_option("--sensor-noise", a->sensor_noise, "Std-dev (m) of Gaussian noise on perceived positions (seeded)")
+      ->capture_default_str();
+  c->add_flag("--json", a->json, "Print a JSON summary on stdout");
+  dispatcher.bind(c, [a] { return runRun(*a); });
+}
+
+}  // namespace mforge::cli

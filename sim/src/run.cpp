@@ -1,0 +1,326 @@
+// The run loop of `mforge run` (run.hpp, docs/sim.md "mforge run").
+#include "mforge/sim/run.hpp"
+
+#include <cmath>
+#include <memory>
+#include <set>
+#include <utility>
+
+#include <fmt/format.h>
+
+#include "mforge/runtime/executor.hpp"
+#include "mforge/runtime/math.hpp"
+#include "mforge/runtime/program.hpp"
+#include "mforge/sim/geometry.hpp"
+#include "mforge/sim/run_log.hpp"
+
+namespace mforge::sim {
+
+namespace rt = mforge::runtime;
+
+Expected<void> RunOptions::validate() const {
+  auto bad = [](std::string m) { return Error{ErrorCode::kUsage, std::move(m), {}}; };
+  if (max_steps < 1 || max_steps > 100'000'000) return bad(fmt::format("--max-steps must be in [1, 1e8], got {}", max_steps));
+  if (!std::isfinite(dt) || dt <= 0.0 || dt > 3600.0) return bad(fmt::format("--dt must be in (0, 3600] seconds, got {}", dt));
+  if (!std::isfinite(sensor_range) || sensor_range <= 0.0) return bad("--sensor-range must be a positive number");
+  if (!std::isfinite(sensor_noise) || sensor_noise < 0.0) return bad("--sensor-noise must be a non-negative number");
+  if (start && (!std::isfinite(start->x) || !std::isfinite(start->y))) return bad("--start must be finite");
+  if (start_heading_deg && !std::isfinite(*start_heading_deg)) return bad("--start heading must be finite");
+  return {};
+}
+
+namespace {
+
+constexpr int kMovingIdBase = 1'000'000;  // ids of MOVING objects: kMovingIdBase + index
+
+// splitmix64 + Box-Muller: portable, seeded Gaussian noise (std::normal_distribution is not portable).
+struct Noise {
+  std::uint64_t s;
+  explicit Noise(std::uint64_t seed) : s(seed ^ 0x9e3779b97f4a7c15ull) {}
+  std::uint64_t next() {
+    std::uint64_t z = (s += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  }
+  double uniform() { return (static_cast<double>(next() >> 11) + 0.5) * (1.0 / 9007199254740992.0); }
+  double gauss() {
+    double u1 = uniform(), u2 = uniform();
+    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * rt::kPi * u2);
+  }
+};
+
+struct Robot {
+  std::string name;
+  rt::Program program;
+  std::unique_ptr<rt::Executor> ex;
+  std::unique_ptr<rt::SensorFrame> frame;
+  rt::Pose pose;
+  std::set<std::pair<int, int>> visited;  // (fsa, state index)
+  std::vector<int> last_state;             // per FSA, -1 when not started
+  bool in_collision = false;
+  int carrying = -1;                       // object id
+  WorldObject carried;
+  RobotResult result;
+};
+
+// The goal of the state FSA `fsa` of `p` is in, when its behavior is a COOP with a goal schema.
+std::optional<Vec2> currentGoal(const rt::Program& p, int fsa) {
+  if (fsa < 0) return std::nullopt;
+  for (int depth = 0; depth < 8; ++depth) {
+    const rt::FsaEntry& f = p.fsas[static_cast<std::size_t>(fsa)];
+    const rt::StateEntry& st = p.states[static_cast<std::size_t>(f.current)];
+    if (st.behavior < 0) return std::nullopt;
+    const rt::Behavior& b = p.behaviors[static_cast<std::size_t>(st.behavior)];
+    if (b.kind == rt::BehaviorKind::kSubFsa) {
+      fsa = b.sub_fsa;
+      if (fsa < 0) return std::nullopt;
+      continue;
+    }
+    if (b.kind != rt::BehaviorKind::kCoop) return std::nullopt;
+    for (int i = 0; i < b.num_schemas; ++i) {
+      const rt::SchemaNode& s = p.schemas[static_cast<std::size_t>(b.first_schema + i)];
+      if (s.kind == rt::SchemaKind::kMoveToGoal || s.kind == rt::SchemaKind::kMoveToGoalRadius)
+        return Vec2{s.goal.x, s.goal.y};
+    }
+    return std::nullopt;
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, const RunOptions& opt,
+                                RunLogWriter* log) {
+  if (auto v = opt.validate(); !v) return v.error();
+  if (mission.robots.empty())
+    return Error{ErrorCode::kBadInput, "the mission has no robot to run", {}};
+
+  // The world as it changes: static objects (ids = their index in world.objects) can be picked up.
+  World live = world;
+  std::vector<int> live_ids;
+  for (std::size_t i = 0; i < world.objects.size(); ++i) live_ids.push_back(static_cast<int>(i));
+
+  Vec2 base = opt.start ? *opt.start : world.startPosition();
+  double heading0 = opt.start_heading_deg ? *opt.start_heading_deg : world.startHeadingRad() * rt::kRadToDeg;
+
+  std::vector<Robot> robots(mission.robots.size());
+  RunLogHeader header;
+  header.mission = opt.mission_path;
+  header.world = world.path;
+  header.seed = opt.seed;
+  header.dt = opt.dt;
+  header.max_steps = opt.max_steps;
+  header.sensor_range = opt.sensor_range;
+  header.sensor_noise = opt.sensor_noise;
+  for (std::size_t k = 0; k < robots.size(); ++k) {
+    Robot& r = robots[k];
+    rt::LoadError err;
+    if (!rt::compile(mission, static_cast<int>(k), r.program, err))
+      return Error{ErrorCode::kBadInput, err.message, SourceLocation{mission.robots[k].where.file,
+                                                                     mission.robots[k].where.line,
+                                                                     mission.robots[k].where.col}};
+    r.name = mission.robots[k].name.empty() ? fmt::format("robot{}", k + 1) : mission.robots[k].name;
+    r.ex = std::make_unique<rt::Executor>();
+    rt::ExecutorConfig cfg;
+    cfg.seed = opt.seed + static_cast<std::uint64_t>(k) * 0x9e3779b97f4a7c15ull;
+    cfg.max_sensor_age = std::max(1.0, 2.0 * opt.dt);
+    if (!r.ex->init(r.program, cfg)) return Error{ErrorCode::kInternal, "executor rejected its configuration", {}};
+    r.frame = std::make_unique<rt::SensorFrame>();
+    r.pose = rt::Pose{base.x + static_cast<double>(k), base.y, heading0};
+    r.last_state.assign(r.program.fsas.size(), -1);
+    r.result.name = r.name;
+    for (const rt::FsaEntry& f : r.program.fsas) r.result.states_total += f.num_states;
+    r.result.trajectory.label = r.name;
+    RunLogHeader::RobotInfo info;
+    info.name = r.name;
+    info.start = Vec2{r.pose.x, r.pose.y};
+    info.heading_deg = r.pose.heading_deg;
+    info.max_vel = r.program.drive.max_vel;
+    for (const rt::FsaEntry& f : r.program.fsas) info.fsas.push_back(f.name);
+    info.states_total = r.result.states_total;
+    header.robots.push_back(std::move(info));
+  }
+  if (log) log->header(header);
+
+  Noise noise(opt.seed);
+  RunSummary sum;
+  rt::Command cmd;
+  std::int64_t step = 0;
+  bool all_done = false;
+  for (; step < opt.max_steps && !all_done; ++step) {
+    double t = static_cast<double>(step) * opt.dt;
+    all_done = true;
+    for (std::size_t k = 0; k < robots.size(); ++k) {
+      Robot& r = robots[k];
+      rt::SensorFrame& f = *r.frame;
+      f.time = t;
+      f.has_pose = true;
+      f.pose_time = t;
+      f.pose = r.pose;
+      Pose sp{Vec2{r.pose.x, r.pose.y}, r.pose.heading_deg * rt::kDegToRad};
+      rt::Vec2 me(r.pose.x, r.pose.y);
+      auto ego = [&](Vec2 offset) {
+        rt::Vec2 e = rt::worldToEgo(me + rt::Vec2(offset.x, offset.y), me, r.pose.heading_deg);
+        if (opt.sensor_noise > 0.0) {
+          e.x += opt.sensor_noise * noise.gauss();
+          e.y += opt.sensor_noise * noise.gauss();
+        }
+        return e;
+      };
+      // Obstacles and walls (wall hits as r = 0.1 points, docs/runtime.md), nearest first.
+      f.has_obstacles = true;
+      f.obstacles_time = t;
+      f.num_obstacles = 0;
+      for (const Sensed& s : senseObstacles(live, sp, opt.sensor_range)) {
+        if (f.num_obstacles == rt::kMaxObstacles) break;
+        f.obstacles[f.num_obstacles++] =
+            rt::Obstacle{ego(s.offset), s.kind == Sensed::Kind::kWall ? 0.1 : s.radius};
+      }
+      // Objects: static ones still in the world, moving ones at time t, and the other robots.
+      f.has_objects = true;
+      f.objects_time = t;
+      f.num_objects = 0;
+      for (const Sensed& s : senseObjects(live, sp, opt.sensor_range, ~0u, t)) {
+        if (f.num_objects == rt::kMaxObjects) break;
+        rt::PerceivedObject o;
+        if (s.kind == Sensed::Kind::kMoving) {
+          o.id = kMovingIdBase + s.index;
+        } else {
+          o.id = live_ids[static_cast<std::size_t>(s.index)];
+          o.movable = live.objects[static_cast<std::size_t>(s.index)].mobility == Mobility::kMovable;
+        }
+        o.class_bits = s.class_bits == 0 ? static_cast<std::uint32_t>(rt::kClassUnlisted) : s.class_bits;
+        o.center = ego(s.offset);
+        o.radius = s.radius;
+        f.objects[f.num_objects++] = o;
+      }
+
+      r.ex->step(f, cmd);
+      if (cmd.safe_stop) ++r.result.safe_stops;
+
+      // State bookkeeping: visited (fsa, state) pairs, transitions, trajectory marks.
+      const rt::Program& p = r.ex->program();
+      RunLogStep rec;
+      if (r.result.trajectory.points.empty()) r.result.trajectory.points.push_back(Vec2{r.pose.x, r.pose.y});
+      for (std::size_t fi = 0; fi < p.fsas.size(); ++fi) {
+        const rt::FsaEntry& fe = p.fsas[fi];
+        if (!fe.started) continue;
+        r.visited.insert({static_cast<int>(fi), fe.current});
+        const std::string& sname = p.states[static_cast<std::size_t>(fe.current)].name;
+        if (r.last_state[fi] != fe.current) {
+          if (r.last_state[fi] >= 0)
+            rec.transitions.push_back(fmt::format("{}{}{}->{}", fe.name, fe.name.empty() ? "" : ":",
+                                                  p.states[static_cast<std::size_t>(r.last_state[fi])].name, sname));
+          const std::string& lbl = p.states[static_cast<std::size_t>(fe.current)].label;
+          r.result.trajectory.marks.push_back(
+              {r.result.trajectory.points.size() - 1, lbl.empty() ? sname : lbl});
+          r.last_state[fi] = fe.current;
+        }
+        if (log)
+          rec.fsas.push_back({fe.name, sname, p.states[static_cast<std::size_t>(fe.current)].assemblage});
+      }
+
+      // Events: pick up (the object leaves the world and travels with the robot), drop (placed at the robot).
+      for (int e = 0; e < cmd.num_events; ++e) {
+        const rt::Event& ev = cmd.events[e];
+        if (ev.kind == rt::EventKind::kPickUp && r.carrying < 0) {
+          for (std::size_t i = 0; i < live_ids.size(); ++i) {
+            if (live_ids[i] != ev.object_id || live.objects[i].mobility != Mobility::kMovable) continue;
+            r.carrying = live_ids[i];
+            r.carried = live.objects[i];
+            live.objects.erase(live.objects.begin() + static_cast<std::ptrdiff_t>(i));
+            live_ids.erase(live_ids.begin() + static_cast<std::ptrdiff_t>(i));
+            ++r.result.picked_up;
+            break;
+          }
+        } else if (ev.kind == rt::EventKind::kDrop && r.carrying >= 0) {
+          r.carried.center = Vec2{r.pose.x, r.pose.y};
+          live.objects.push_back(r.carried);
+          live_ids.push_back(r.carrying);
+          r.carrying = -1;
+          ++r.result.dropped;
+        }
+      }
+
+      if (log) {
+        rec.step = step;
+        rec.t = t;
+        rec.robot = static_cast<int>(k);
+        rec.x = r.pose.x;
+        rec.y = r.pose.y;
+        rec.heading_deg = r.pose.heading_deg;
+        rec.goal = currentGoal(p, p.root_fsa);
+        rec.vx = cmd.velocity.x;
+        rec.vy = cmd.velocity.y;
+        rec.safe_stop = cmd.safe_stop;
+        rec.safe_stop_reason = rt::toString(cmd.reason);
+        rec.halted = cmd.halted;
+        for (int e = 0; e < cmd.num_events; ++e)
+          rec.events.push_back({rt::toString(cmd.events[e].kind),
+                                cmd.events[e].object_id == rt::kNoId ? -1 : cmd.events[e].object_id,
+                                cmd.events[e].code});
+        rec.num_obstacles = f.num_obstacles;
+        rec.num_objects = f.num_objects;
+        if (log->logObstacles())
+          for (int i = 0; i < f.num_obstacles; ++i)
+            rec.obstacles.push_back({Vec2{f.obstacles[i].center.x, f.obstacles[i].center.y}, f.obstacles[i].radius});
+      }
+
+      // Motion: holonomic point facing its direction of travel (MISSIONLAB.md §9).
+      rt::Vec2 d = rt::rotateDeg(cmd.velocity, r.pose.heading_deg) * opt.dt;
+      double len = rt::norm(d);
+      if (len > 0.0) {
+        r.pose.x += d.x;
+        r.pose.y += d.y;
+        r.pose.heading_deg = rt::atan2Deg(d.y, d.x);
+        r.result.distance += len;
+      }
+      bool hit = collides(live, Vec2{r.pose.x, r.pose.y}, kRobotRadius);
+      if (hit && !r.in_collision) ++r.result.collisions;
+      if (hit) ++r.result.collision_steps;
+      r.in_collision = hit;
+      r.result.trajectory.points.push_back(Vec2{r.pose.x, r.pose.y});
+      ++r.result.steps;
+
+      if (log) {
+        rec.collisions = r.result.collisions;
+        rec.in_collision = hit;
+        rec.carrying = r.carrying;
+        log->step(rec);
+      }
+      if (!r.ex->completed()) all_done = false;
+    }
+  }
+
+  sum.steps = step;
+  sum.sim_time = static_cast<double>(step) * opt.dt;
+  sum.completed = all_done;
+  for (Robot& r : robots) {
+    const rt::Program& p = r.ex->program();
+    r.result.completed = r.ex->completed();
+    r.result.halted = r.ex->halted();
+    r.result.states_visited = static_cast<int>(r.visited.size());
+    for (std::size_t fi = 0; fi < p.fsas.size(); ++fi) {
+      const rt::FsaEntry& fe = p.fsas[fi];
+      const rt::StateEntry& st = p.states[static_cast<std::size_t>(fe.current)];
+      r.result.fsas.push_back({fe.name, fe.started ? st.name : std::string(), fe.started && st.terminal()});
+    }
+    if (p.root_fsa >= 0) r.result.final_state = r.ex->currentStateName(p.root_fsa);
+    sum.distance += r.result.distance;
+    sum.collisions += r.result.collisions;
+    sum.states_visited += r.result.states_visited;
+    sum.states_total += r.result.states_total;
+    // Carried objects are drawn where the robot ended.
+    if (r.carrying >= 0) {
+      r.carried.center = Vec2{r.pose.x, r.pose.y};
+      live.objects.push_back(r.carried);
+    }
+    sum.robots.push_back(std::move(r.result));
+  }
+  sum.final_world = std::move(live);
+  if (log) log->footer(sum);
+  return sum;
+}
+
+}  // namespace mforge::sim

@@ -1,0 +1,113 @@
+// The run log writer (docs/formats/runlog.md).
+#include "mforge/sim/run_log.hpp"
+
+#include <fmt/format.h>
+
+#include "mforge/sim/run.hpp"
+
+namespace mforge::sim {
+
+std::string jsonString(const std::string& s) {
+  std::string o = "\"";
+  for (unsigned char c : s) {
+    switch (c) {
+      case '"': o += "\\\""; break;
+      case '\\': o += "\\\\"; break;
+      case '\n': o += "\\n"; break;
+      case '\r': o += "\\r"; break;
+      case '\t': o += "\\t"; break;
+      default:
+        if (c < 0x20) o += fmt::format("\\u{:04x}", c);
+        else o += static_cast<char>(c);
+    }
+  }
+  o += '"';
+  return o;
+}
+
+namespace {
+
+// Shortest round-trip; integers print without a fraction ("1", not "1.0"). Always finite here.
+std::string num(double v) {
+  if (v == 0.0) return "0";  // folds -0
+  return fmt::format("{}", v);
+}
+
+std::string pt(Vec2 p) { return fmt::format("[{},{}]", num(p.x), num(p.y)); }
+
+}  // namespace
+
+void RunLogWriter::header(const RunLogHeader& h) {
+  std::string o = fmt::format("{{\"type\":\"header\",\"schema\":\"{}\",\"version\":{},\"mission\":{},\"world\":{},"
+                              "\"seed\":{},\"dt\":{},\"max_steps\":{},\"sensor_range\":{},\"sensor_noise\":{},"
+                              "\"robot_radius\":0.25,\"robots\":[",
+                              kRunLogSchema, kRunLogVersion, jsonString(h.mission), jsonString(h.world), h.seed,
+                              num(h.dt), h.max_steps, num(h.sensor_range), num(h.sensor_noise));
+  for (std::size_t i = 0; i < h.robots.size(); ++i) {
+    const auto& r = h.robots[i];
+    if (i) o += ",";
+    o += fmt::format("{{\"index\":{},\"name\":{},\"start\":{},\"heading\":{},\"max_vel\":{},\"fsas\":[", i,
+                     jsonString(r.name), pt(r.start), num(r.heading_deg), num(r.max_vel));
+    for (std::size_t k = 0; k < r.fsas.size(); ++k) o += fmt::format("{}{}", k ? "," : "", jsonString(r.fsas[k]));
+    o += fmt::format("],\"states_total\":{}}}", r.states_total);
+  }
+  o += "]}\n";
+  out_ << o;
+  ++records_;
+}
+
+void RunLogWriter::step(const RunLogStep& s) {
+  std::string o = fmt::format("{{\"type\":\"step\",\"step\":{},\"t\":{},\"robot\":{},\"pose\":{{\"x\":{},\"y\":{},\"heading\":{}}},",
+                              s.step, num(s.t), s.robot, num(s.x), num(s.y), num(s.heading_deg));
+  o += fmt::format("\"goal\":{}", s.goal ? pt(*s.goal) : std::string("null"));
+  o += ",\"fsa\":[";
+  for (std::size_t i = 0; i < s.fsas.size(); ++i) {
+    if (i) o += ",";
+    o += fmt::format("{{\"fsa\":{},\"state\":{},\"task\":{}}}", jsonString(s.fsas[i].fsa), jsonString(s.fsas[i].state),
+                     jsonString(s.fsas[i].task));
+  }
+  o += fmt::format("],\"state\":{}", jsonString(s.fsas.empty() ? std::string() : s.fsas.front().state));
+  o += fmt::format(",\"assemblage\":{}", jsonString(s.fsas.empty() ? std::string() : s.fsas.front().task));
+  o += ",\"transitions\":[";
+  for (std::size_t i = 0; i < s.transitions.size(); ++i) o += fmt::format("{}{}", i ? "," : "", jsonString(s.transitions[i]));
+  o += fmt::format("],\"cmd\":[{},{}],\"safe_stop\":{},", num(s.vx), num(s.vy),
+                   s.safe_stop ? jsonString(s.safe_stop_reason) : std::string("null"));
+  o += fmt::format("\"halted\":{},\"collisions\":{},\"in_collision\":{},\"events\":[", s.halted ? "true" : "false",
+                   s.collisions, s.in_collision ? "true" : "false");
+  for (std::size_t i = 0; i < s.events.size(); ++i) {
+    const auto& e = s.events[i];
+    o += fmt::format("{}{{\"kind\":\"{}\",\"object\":{},\"code\":{}}}", i ? "," : "", e.kind,
+                     e.object < 0 ? std::string("null") : std::to_string(e.object), e.code);
+  }
+  o += fmt::format("],\"carrying\":{},\"num_obstacles\":{},\"num_objects\":{}",
+                   s.carrying < 0 ? std::string("null") : std::to_string(s.carrying), s.num_obstacles, s.num_objects);
+  if (log_obstacles_) {
+    o += ",\"obstacles\":[";
+    for (std::size_t i = 0; i < s.obstacles.size(); ++i)
+      o += fmt::format("{}[{},{},{}]", i ? "," : "", num(s.obstacles[i].first.x), num(s.obstacles[i].first.y),
+                       num(s.obstacles[i].second));
+    o += "]";
+  }
+  o += "}\n";
+  out_ << o;
+  ++records_;
+}
+
+void RunLogWriter::footer(const RunSummary& r) {
+  std::string o = fmt::format("{{\"type\":\"footer\",\"outcome\":\"{}\",\"completed\":{},\"steps\":{},\"sim_time\":{},"
+                              "\"distance\":{},\"collisions\":{},\"states_visited\":{},\"states_total\":{},\"robots\":[",
+                              r.completed ? "completed" : "max_steps", r.completed ? "true" : "false", r.steps,
+                              num(r.sim_time), num(r.distance), r.collisions, r.states_visited, r.states_total);
+  for (std::size_t i = 0; i < r.robots.size(); ++i) {
+    const RobotResult& b = r.robots[i];
+    o += fmt::format("{}{{\"name\":{},\"completed\":{},\"final_state\":{},\"steps\":{},\"distance\":{},"
+                     "\"collisions\":{},\"states_visited\":{},\"states_total\":{}}}",
+                     i ? "," : "", jsonString(b.name), b.completed ? "true" : "false", jsonString(b.final_state),
+                     b.steps, num(b.distance), b.collisions, b.states_visited, b.states_total);
+  }
+  o += "]}\n";
+  out_ << o;
+  ++records_;
+}
+
+}  // namespace mforge::sim

@@ -1,0 +1,191 @@
+// sim::runMission on hand-built Mission IRs: options, completion, pick-up / drop, moving objects,
+// an in-memory log. (The CDL-level and demo tests are in tests/run_cli_test.cpp.)
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <sstream>
+#include <string>
+
+#include "mforge/runtime/mission.hpp"
+#include "mforge/sim/run.hpp"
+#include "mforge/sim/run_log.hpp"
+
+namespace mforge::sim {
+namespace {
+
+namespace rt = mforge::runtime;
+
+rt::Parameter P(const std::string& name, const std::string& raw) {
+  rt::Parameter p;
+  p.name = name;
+  p.value = rt::parseValue(raw);
+  p.overridden = true;
+  return p;
+}
+
+rt::State S(const std::string& name, const std::string& assemblage, std::vector<rt::Parameter> params = {},
+            const std::string& file = "agents.gen") {
+  rt::State s;
+  s.name = name;
+  s.assemblage = assemblage;
+  s.defined_in = file + ":" + assemblage;
+  s.parameters = std::move(params);
+  return s;
+}
+
+rt::Rule R(const std::string& from, const std::string& to, const std::string& trigger,
+           std::vector<rt::Parameter> params = {}) {
+  rt::Rule r;
+  r.from = from;
+  r.to = to;
+  r.trigger = trigger;
+  r.defined_in = "agents.gen:" + trigger;
+  r.parameters = std::move(params);
+  return r;
+}
+
+rt::Mission missionOf(std::vector<rt::State> states, std::vector<rt::Rule> rules) {
+  rt::Fsa f;
+  f.name = "FSA";
+  f.states = std::move(states);
+  f.rules = std::move(rules);
+  rt::Mission m;
+  rt::Robot r;
+  r.name = "robot1";
+  rt::Output o;
+  o.bp_name = "$BP";
+  o.bp_class = "movement";
+  o.actuator = "DRIVE";
+  o.drive.max_vel = 0.5;
+  o.drive.base_vel = 0.5;
+  o.controller.kind = rt::Controller::Kind::kFsa;
+  o.controller.fsa.push_back(std::move(f));
+  r.outputs.push_back(std::move(o));
+  m.robots.push_back(std::move(r));
+  return m;
+}
+
+rt::Mission goTo(double x, double y) {
+  std::string g = std::to_string(x) + ", " + std::to_string(y);
+  return missionOf({S("Start", "GoTo", {P("Goal_Location", g)}), S("Done", "Stop")},
+                   {R("Start", "Done", "AtGoal", {P("Goal_Location", g), P("Goal_Tolerance", "0.5")})});
+}
+
+TEST(RunOptions, Validate) {
+  RunOptions o;
+  EXPECT_TRUE(o.validate().ok());
+  o.dt = 0;
+  EXPECT_FALSE(o.validate().ok());
+  o = RunOptions{};
+  o.max_steps = 0;
+  EXPECT_FALSE(o.validate().ok());
+  o = RunOptions{};
+  o.sensor_noise = -1;
+  EXPECT_FALSE(o.validate().ok());
+  o = RunOptions{};
+  o.sensor_range = std::nan("");
+  EXPECT_FALSE(o.validate().ok());
+}
+
+TEST(RunMission, GoToCompletesWithLog) {
+  World w;
+  w.has_area = true;
+  w.width = 20;
+  w.height = 10;
+  RunOptions o;
+  o.start = Vec2{1, 5};
+  o.max_steps = 200;
+  std::ostringstream text;
+  RunLogWriter log(text);
+  auto r = runMission(goTo(8, 5), w, o, &log);
+  ASSERT_TRUE(r.ok()) << r.error().str();
+  EXPECT_TRUE(r->completed);
+  EXPECT_LT(r->steps, 200);
+  EXPECT_EQ(r->states_visited, 2);
+  EXPECT_EQ(r->states_total, 2);
+  ASSERT_EQ(r->robots.size(), 1u);
+  EXPECT_EQ(r->robots[0].final_state, "Done");
+  const auto& tr = r->robots[0].trajectory;
+  EXPECT_LE(std::hypot(tr.points.back().x - 8, tr.points.back().y - 5), 0.5 + 1e-9);
+  ASSERT_EQ(tr.marks.size(), 2u);
+  EXPECT_EQ(tr.marks[0].label, "Start");
+  EXPECT_EQ(log.records(), static_cast<std::uint64_t>(r->steps) + 2);
+  // Same inputs, same bytes.
+  std::ostringstream again;
+  RunLogWriter log2(again);
+  ASSERT_TRUE(runMission(goTo(8, 5), w, o, &log2).ok());
+  EXPECT_EQ(text.str(), again.str());
+}
+
+TEST(RunMission, NoRobotIsBadInput) {
+  rt::Mission m;
+  auto r = runMission(m, World{}, RunOptions{});
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::kBadInput);
+}
+
+TEST(RunMission, UnimplementedPrimitiveIsBadInput) {
+  auto m = missionOf({S("Start", "Spin")}, {});
+  auto r = runMission(m, World{}, RunOptions{});
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("SPIN"), std::string::npos) << r.error().message;
+}
+
+TEST(RunMission, PickUpCarriesAndDropPlacesTheObject) {
+  World w;
+  WorldObject can;
+  can.center = Vec2{3, 0};
+  can.radius = 0.2;
+  can.mobility = Mobility::kMovable;
+  can.color = "orange";
+  can.class_bits = 1u;
+  w.objects.push_back(can);
+  WorldObject basket;
+  basket.center = Vec2{10, 0};
+  basket.radius = 0.5;
+  basket.mobility = Mobility::kContainer;
+  basket.color = "green";
+  basket.class_bits = 1u << 3;
+  w.objects.push_back(basket);
+  auto m = missionOf({S("Start", "PickUp", {}, "agents.AuRA.urban"), S("Carry", "GoTo", {P("Goal_Location", "6, 4")}),
+                      S("Drop", "DropObject"), S("Done", "Stop")},
+                     {R("Start", "Carry", "Wait", {P("Delay", "2")}),
+                      R("Carry", "Drop", "AtGoal", {P("Goal_Location", "6, 4"), P("Goal_Tolerance", "0.5")}),
+                      R("Drop", "Done", "Wait", {P("Delay", "2")})});
+  RunOptions o;
+  o.start = Vec2{0, 0};
+  o.max_steps = 300;
+  auto r = runMission(m, w, o);
+  ASSERT_TRUE(r.ok()) << r.error().str();
+  EXPECT_TRUE(r->completed);
+  EXPECT_EQ(r->robots[0].picked_up, 1);
+  EXPECT_EQ(r->robots[0].dropped, 1);
+  ASSERT_EQ(r->final_world.objects.size(), 2u);
+  const WorldObject& moved = r->final_world.objects.back();
+  EXPECT_EQ(moved.color, "orange");
+  EXPECT_LE(std::hypot(moved.center.x - 6, moved.center.y - 4), 0.6);
+}
+
+TEST(RunMission, MovingObjectsArePerceived) {
+  World w;
+  MovingObject mo;
+  mo.name = "car";
+  mo.radius = 0.5;
+  mo.color = "red";
+  mo.class_bits = 1u << 1;
+  mo.speed = 1.0;
+  mo.mode = PathMode::kLoop;
+  mo.waypoints = {Vec2{5, 0}, Vec2{5, 5}};
+  w.moving.push_back(mo);
+  RunOptions o;
+  o.start = Vec2{0, 0};
+  o.max_steps = 3;
+  std::ostringstream text;
+  RunLogWriter log(text);
+  auto r = runMission(missionOf({S("Start", "Stop")}, {}), w, o, &log);
+  ASSERT_TRUE(r.ok()) << r.error().str();
+  EXPECT_NE(text.str().find("\"num_objects\":1"), std::string::npos) << text.str();
+}
+
+}  // namespace
+}  // namespace mforge::sim

@@ -1,0 +1,230 @@
+// End-to-end tests of `mforge run`: completion, determinism, collisions, exit codes, the demos.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace {
+
+struct RunCmd {
+  int code = -1;
+  std::string out;  // stdout only
+};
+
+RunCmd runMforge(const std::string& args) {
+  std::string cmd = std::string(MFORGE_EXE) + " " + args + " 2>/dev/null";
+  RunCmd r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  std::size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+  int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string runTmp(const std::string& name) { return ::testing::TempDir() + "/run_cli_" + name; }
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void spit(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+// Start -> GoTo goal -> AtGoal -> Stop, with our library.
+std::string goToMission(double gx, double gy, double avoid_gain = 1.0) {
+  return R"CDL(bindArch AuRA.urban;
+instGroup $G1 from [
+    %Goal_Location = {)CDL" + std::to_string(gx) + ", " + std::to_string(gy) + R"CDL(},
+    %avoid_obstacle_gain = {)CDL" + std::to_string(avoid_gain) + R"CDL(}
+,
+  GoTo];
+instGroup $G2 from [
+  Stop];
+instBP<1,1> |The Wheels Binding Point| $BP from movement(
+  v<0,0> = ,
+  bound_to = base:DRIVE(
+        v<1,1> = FSA(
+            society[Start]<1,1>|Start| = $G1,
+            society[Done]<1,1>|Done| = $G2,
+            rules[Start]<1,1>|Start| = if [
+                %Goal_Location = {)CDL" + std::to_string(gx) + ", " + std::to_string(gy) + R"CDL(}
+,
+              AtGoal]<1,1>|T1|
+ goto Done)<1,1>|The State Machine|
+,
+        max_vel = {0.5},
+        base_vel = {0.3},
+        cautious_vel = {0.2},
+        cautious_mode = {false})<1,1>|The Wheels Actuator|
+);
+instBP<0,0> $V from vehicle(
+  bound_to = Robot1:MRV2(
+Robot1:[
+          $BP]
+)<1,1>|The robot|
+);
+NoName:[
+[
+    $V]<0,0>|The Configuration|
+]<1,1>
+)CDL";
+}
+
+std::string smallWorld(const std::string& name, double density, const std::string& size) {
+  std::string path = runTmp(name + ".ovl");
+  std::filesystem::remove(path);
+  RunCmd g = runMforge("sim field --density " + std::to_string(density) + " --size " + size + " --seed 3 -o " + path +
+                       " --start 2,5 --goal 14,5");
+  EXPECT_EQ(g.code, 0);
+  return path;
+}
+
+TEST(RunCli, GoToCompletesAndReachesGoal) {
+  std::string mission = runTmp("goto.cdl");
+  spit(mission, goToMission(14.0, 5.0));
+  std::string world = smallWorld("small", 0.0, "16x10");
+  RunCmd r = runMforge("run " + mission + " --world " + world + " --start 2,5 --max-steps 500 --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["completed"].get<bool>());
+  EXPECT_EQ(j["outcome"], "completed");
+  EXPECT_EQ(j["final_state"], "Done");
+  EXPECT_EQ(j["states_visited"], j["states_total"]);
+  EXPECT_EQ(j["states_total"], 2);
+  EXPECT_LT(j["steps"].get<int>(), 500);
+  EXPECT_GT(j["distance"].get<double>(), 10.0);
+  EXPECT_EQ(j["collisions"], 0);
+  ASSERT_EQ(j["robots"].size(), 1u);
+  EXPECT_EQ(j["robots"][0]["name"], "Robot1");
+  EXPECT_EQ(j["robots"][0]["steps"], j["steps"]);
+}
+
+TEST(RunCli, LogAndSvgAreDeterministic) {
+  std::string mission = runTmp("det.cdl");
+  spit(mission, goToMission(14.0, 5.0));
+  std::string world = smallWorld("det", 0.1, "16x10");
+  std::string out[2];
+  std::string svg[2];
+  std::string json[2];
+  for (int i = 0; i < 2; ++i) {
+    std::string log = runTmp("det" + std::to_string(i) + ".jsonl");
+    std::string pic = runTmp("det" + std::to_string(i) + ".svg");
+    std::filesystem::remove(log);
+    std::filesystem::remove(pic);
+    RunCmd r = runMforge("run " + mission + " --world " + world + " --start 2,5 --max-steps 400 --seed 7 --sensor-noise 0.05 --log " +
+                         log + " --svg " + pic + " --json");
+    ASSERT_EQ(r.code, 0) << r.out;
+    auto j = nlohmann::json::parse(r.out);
+    j.erase("time_s");
+    j.erase("log");
+    j.erase("svg");
+    json[i] = j.dump();
+    out[i] = slurp(log);
+    svg[i] = slurp(pic);
+  }
+  EXPECT_FALSE(out[0].empty());
+  EXPECT_EQ(out[0], out[1]);
+  EXPECT_EQ(svg[0], svg[1]);
+  EXPECT_EQ(json[0], json[1]);
+  EXPECT_NE(svg[0].find("<svg"), std::string::npos);
+  // Schema: header first, footer last, every line a JSON object.
+  std::istringstream lines(out[0]);
+  std::string line, first, last;
+  int n = 0;
+  while (std::getline(lines, line)) {
+    auto rec = nlohmann::json::parse(line);
+    ASSERT_TRUE(rec.is_object());
+    if (n == 0) first = line;
+    last = line;
+    ++n;
+  }
+  auto h = nlohmann::json::parse(first);
+  EXPECT_EQ(h["type"], "header");
+  EXPECT_EQ(h["schema"], "mforge-runlog");
+  EXPECT_EQ(h["version"], 1);
+  auto f = nlohmann::json::parse(last);
+  EXPECT_EQ(f["type"], "footer");
+  EXPECT_EQ(n, f["steps"].get<int>() + 2);  // one robot: one record per cycle
+}
+
+TEST(RunCli, CollisionsCountedBehindAWall) {
+  std::string world = runTmp("wall.ovl");
+  spit(world, "MISSION-AREA 16 10\nWALL \"w\" 8 0 8 10\n");
+  // With obstacle avoidance the robot stops in front of the wall: no contact, no completion.
+  std::string avoiding = runTmp("wall_avoid.cdl");
+  spit(avoiding, goToMission(14.0, 5.0));
+  RunCmd a = runMforge("run " + avoiding + " --world " + world + " --start 2,5 --max-steps 200 --json");
+  ASSERT_EQ(a.code, 0) << a.out;
+  auto ja = nlohmann::json::parse(a.out);
+  EXPECT_FALSE(ja["completed"].get<bool>());
+  EXPECT_EQ(ja["collisions"], 0);
+  // Without it the robot drives through the wall (MissionLab's motion model) and the contact counts.
+  std::string blind = runTmp("wall_blind.cdl");
+  spit(blind, goToMission(14.0, 5.0, 0.0));
+  RunCmd r = runMforge("run " + blind + " --world " + world + " --start 2,5 --max-steps 200 --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["completed"].get<bool>());
+  EXPECT_EQ(j["collisions"], 1);
+  EXPECT_GE(j["robots"][0]["collision_steps"].get<int>(), 1);
+}
+
+TEST(RunCli, BadInputsExitThree) {
+  std::string mission = runTmp("bad.cdl");
+  spit(mission, goToMission(4.0, 5.0));
+  std::string world = runTmp("bad.ovl");
+  spit(world, "MISSION-AREA 16 10\nOBSTACLE 1 2\n");
+  EXPECT_EQ(runMforge("run " + mission + " --world " + world).code, 3);
+  std::string broken = runTmp("broken.cdl");
+  spit(broken, "bindArch AuRA.urban;\ninstGroup $G1 from [ GoTo\n");
+  std::string good_world = smallWorld("bad_ok", 0.0, "16x10");
+  EXPECT_EQ(runMforge("run " + broken + " --world " + good_world).code, 3);
+  EXPECT_EQ(runMforge("run " + mission + " --world " + good_world + " --dt 0").code, 2);
+}
+
+TEST(RunCli, PatrolCarRunsToMaxStepsAndVisitsAllStates) {
+  std::string demo = std::string(MFORGE_SHARED_DIR) + "/missionlab/demos/tmr_demos/PatrolCar.cdl";
+  if (!std::filesystem::exists(demo)) GTEST_SKIP() << "no " << demo;
+  std::string world = runTmp("patrol.ovl");
+  std::filesystem::remove(world);
+  ASSERT_EQ(runMforge("sim field --density 0 --size 130x140 --seed 1 -o " + world).code, 0);
+  RunCmd r = runMforge("run " + demo + " --world " + world + " --max-steps 6000 --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j["completed"].get<bool>());
+  EXPECT_EQ(j["steps"], 6000);
+  EXPECT_EQ(j["states_visited"], j["states_total"]) << r.out;
+}
+
+}  // namespace
+
+namespace {
+
+TEST(RunCli, SampleHospitalReachesItsLastState) {
+  std::string dir = std::string(MFORGE_SHARED_DIR) + "/missionlab/demos/usability_demos-2000";
+  if (!std::filesystem::exists(dir + "/sample_hospital.cdl")) GTEST_SKIP() << "no " << dir;
+  RunCmd r = runMforge("run " + dir + "/sample_hospital.cdl --world " + dir + "/hospital.ovl --max-steps 20000 --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
+  // Its last state is a GoTo with no rules: terminal, so entering it completes the run (MISSIONLAB §5).
+  EXPECT_TRUE(j["completed"].get<bool>());
+  EXPECT_EQ(j["states_visited"], j["states_total"]);
+  EXPECT_LT(j["steps"].get<int>(), 20000);
+}
+
+}  // namespace
