@@ -9,28 +9,15 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_support.hpp"
 #include "mforge/support/files.hpp"
 
 namespace {
 
-struct CmdResult {
-  int code = -1;
-  std::string out;
-};
-
+using CmdResult = mforge::testing::CommandResult;
 CmdResult run(const std::string& args, bool capture_stderr = false) {
-  std::string cmd = std::string(MFORGE_EXE) + " " + args + (capture_stderr ? " 2>&1" : " 2>/dev/null");
-  CmdResult r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
+  return mforge::testing::runMforge(args, capture_stderr);
 }
-
 CmdResult runWithStderr(const std::string& args) { return run(args, true); }
 
 const std::string kExample = std::string(MFORGE_SOURCE_DIR) + "/examples/room_clearing/room_clearing.POMDP";

@@ -11,34 +11,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_support.hpp"
+
 namespace {
 
-struct RunCmd {
-  int code = -1;
-  std::string out;  // stdout only
-};
-
-RunCmd runMforge(const std::string& args) {
-  std::string cmd = std::string(MFORGE_EXE) + " " + args + " 2>/dev/null";
-  RunCmd r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using RunCmd = mforge::testing::CommandResult;
+using mforge::testing::runMforge;
 
 std::string runTmp(const std::string& name) { return ::testing::TempDir() + "/run_cli_" + name; }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string slurp(const std::string& path) { return mforge::testing::readText(path); }
 
 void spit(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);

@@ -11,34 +11,16 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli_support.hpp"
+
 namespace {
 
-struct SimCmd {
-  int code = -1;
-  std::string out;
-};
-
-SimCmd runSim(const std::string& args) {
-  std::string cmd = std::string(MFORGE_EXE) + " sim " + args + " 2>&1";
-  SimCmd r;
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
-  int status = pclose(p);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
+using SimCmd = mforge::testing::CommandResult;
+SimCmd runSim(const std::string& args) { return mforge::testing::runMforge("sim " + args, true); }
 
 std::string simTmp(const std::string& name) { return ::testing::TempDir() + "/sim_cli_" + name; }
 
-std::string slurpFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string slurpFile(const std::string& path) { return mforge::testing::readText(path); }
 
 TEST(SimCli, FieldIsDeterministicAndInfoMeasuresIt) {
   std::string a = simTmp("a.ovl"), b = simTmp("b.ovl");
