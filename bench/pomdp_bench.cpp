@@ -12,10 +12,11 @@ namespace {
 
 using namespace mforge::pomdp;
 
+// The two sizes the benchmarks use: RockSample[4,4] and [7,8], built once.
 const Model& rockSample(int n, int k) {
   static Model m44 = *mforge::bench::makeRockSample(4, 4);
   static Model m78 = *mforge::bench::makeRockSample(7, 8);
-  return n == 4 ? m44 : m78;
+  return n == 4 && k == 4 ? m44 : m78;
 }
 
 // Expanding b0 over every action and observation: the inner loop of every backup.

@@ -38,6 +38,25 @@ Vector Belief::toDense(int num_states) const {
   return v;
 }
 
+Vector backupVector(const Model& model, int action, const std::vector<const double*>& cont) {
+  const int S = model.numStates();
+  Vector next = Vector::Zero(S);
+  if (model.isMdp()) {
+    if (cont[0] != nullptr) next = Eigen::Map<const Vector>(cont[0], S);
+  } else {
+    const SparseMatrix& Om = model.observation[action];
+    for (int s2 = 0; s2 < S; ++s2) {
+      double x = 0.0;
+      for (SparseMatrix::InnerIterator o(Om, s2); o; ++o) {
+        const double* c = cont[o.col()];
+        if (c != nullptr) x += o.value() * c[s2];
+      }
+      next[s2] = x;
+    }
+  }
+  return model.reward.col(action) + model.discount * (model.transition[action] * next);
+}
+
 BeliefUpdater::BeliefUpdater(const Model& model)
     : model_(model),
       accumulator_(static_cast<std::size_t>(model.numStates()), 0.0),

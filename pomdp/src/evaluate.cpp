@@ -49,7 +49,6 @@ Expected<void> solvePart(const PairSystem& sys, const std::vector<std::size_t>& 
                          const ExactOptions& opt, std::string& method) {
   if (part.empty()) return {};
   const double gamma = sys.m.discount;
-  std::vector<int> local(0);
   // Map pair → local index via a hash-free sorted lookup: part is sorted.
   auto localIndex = [&part](std::size_t pair) -> long {
     auto it = std::lower_bound(part.begin(), part.end(), pair);

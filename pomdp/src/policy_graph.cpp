@@ -7,8 +7,6 @@
 #include <deque>
 #include <limits>
 #include <map>
-#include <cstdio>
-#include <cstdlib>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -309,21 +307,10 @@ Candidate backupAt(const Model& model, const RowMatrix& V, const Belief& b, Beli
 
 // The value vector of a candidate node given the current node values V.
 Vector candidateVector(const Model& model, const RowMatrix& V, const Candidate& c) {
-  const int S = model.numStates();
-  Vector next = Vector::Zero(S);
-  for (int s2 = 0; s2 < S; ++s2) {
-    double x = 0.0;
-    if (model.isMdp()) {
-      x = V(c.successor[0], s2);
-    } else {
-      for (SparseMatrix::InnerIterator o(model.observation[c.action], s2); o; ++o) {
-        int k = c.successor[o.col()];
-        if (k >= 0) x += o.value() * V(k, s2);
-      }
-    }
-    next[s2] = x;
-  }
-  return model.reward.col(c.action) + model.discount * (model.transition[c.action] * next);
+  std::vector<const double*> cont(c.successor.size(), nullptr);
+  for (std::size_t o = 0; o < c.successor.size(); ++o)
+    if (c.successor[o] >= 0) cont[o] = V.data() + static_cast<std::ptrdiff_t>(c.successor[o]) * V.cols();
+  return backupVector(model, c.action, cont);
 }
 
 // Shrinks g to at most k nodes: keeps the k most visited, redirects every edge into a dropped node to
@@ -664,7 +651,6 @@ PolicyGraph policyGraphFromSolution(const Model& model, const Solution& solution
     auto ev = evaluateExact(model, g, eo);
     if (!ev) return;
     if (values_out) *values_out = ev->values;
-    if (std::getenv("MFORGE_TRACE")) std::fprintf(stderr, "[graph] %s: %d nodes, value %.8g, %.2f s\n", origin, g.size(), ev->start_value, used());
     candidates.push_back({std::move(g), ev->start_value, origin});
   };
 

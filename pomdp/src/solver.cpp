@@ -474,29 +474,16 @@ class Search {
     }
     ++backups_;
     if (best_value <= lb_.value(b) + 1e-12 * std::max(1.0, std::abs(best_value))) return;
-    // α(s) = R(s,a) + γ Σ_o Σ_s' T(s,a,s') O(a,s',o) α_succ(o)(s').
-    const int S = m_.numStates();
-    Vector next_value = Vector::Zero(S);
-    if (m_.isMdp()) {
-      next_value = lb_.alpha(best_succ[0]).values;
-    } else {
-      const SparseMatrix& Om = m_.observation[best_action];
-      // An observation impossible from b may still occur from other states: continue with the
-      // blind vector of the same action there (record id = action), a valid lower bound.
-      std::vector<const Vector*> cont(static_cast<std::size_t>(O), nullptr);
-      for (int o = 0; o < O; ++o) {
-        if (!possible_[best_action][o]) continue;
-        if (best_succ[o] < 0) best_succ[o] = best_action;
-        cont[o] = &lb_.alpha(best_succ[o]).values;
-      }
-      for (int s2 = 0; s2 < S; ++s2) {
-        double x = 0.0;
-        for (SparseMatrix::InnerIterator o(Om, s2); o; ++o) x += o.value() * (*cont[o.col()])[s2];
-        next_value[s2] = x;
-      }
+    // An observation impossible from b may still occur from other states: continue with the
+    // blind vector of the same action there (record id = action), a valid lower bound.
+    std::vector<const double*> cont(static_cast<std::size_t>(O), nullptr);
+    for (int o = 0; o < O; ++o) {
+      if (!m_.isMdp() && !possible_[best_action][o]) continue;
+      if (best_succ[o] < 0) best_succ[o] = best_action;
+      cont[o] = lb_.alpha(best_succ[o]).values.data();
     }
     AlphaVector alpha;
-    alpha.values = m_.reward.col(best_action) + m_.discount * (m_.transition[best_action] * next_value);
+    alpha.values = backupVector(m_, best_action, cont);
     alpha.action = best_action;
     alpha.successor = std::move(best_succ);
     alpha.witness = b;

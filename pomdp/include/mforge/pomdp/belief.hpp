@@ -41,6 +41,12 @@ struct Branch {
   Belief belief;
 };
 
+// α(s) = R(s,a) + γ Σ_s' T(s,a,s') Σ_o O(a,s',o) cont[o][s']: the value vector of doing `action`
+// and then, after observation o, following a policy whose value vector is cont[o] (|S| doubles;
+// nullptr contributes nothing and is meant for observations that cannot occur). For an MDP, cont[0].
+// The point-based backup of the solver and of controller policy iteration both end here.
+Vector backupVector(const Model& model, int action, const std::vector<const double*>& cont);
+
 class BeliefUpdater {
  public:
   explicit BeliefUpdater(const Model& model);
