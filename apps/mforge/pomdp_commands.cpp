@@ -125,6 +125,7 @@ int runSolve(const SolveArgs& args) {
     io.time_limit_s = 0;
     io.max_iterations = 30;
   }
+  if (auto v = io.validate(); !v) return fail(v.error());
   if (!args.quiet) std::fprintf(stderr, "building the policy graph (%zu backup records)...\n", sol->records.size());
   ImproveSummary isum;
   PolicyGraph graph = policyGraphFromSolution(m, *sol, io, &isum);

@@ -346,11 +346,8 @@ PolicyGraph shrink(const Model& model, const PolicyGraph& g, const RowMatrix& V,
     int arg = g.start;
     for (int m = 0; m < N; ++m) {
       if (!kept[m]) continue;
-      double x = target.empty() ? V.row(m).dot(V.row(d)) : dotRow(V, m, target);
-      if (target.empty()) {
-        // Never visited: pick the kept node closest in value (max-norm).
-        x = -(V.row(m) - V.row(d)).cwiseAbs().maxCoeff();
-      }
+      // Never visited: pick the kept node closest in value (max-norm).
+      const double x = target.empty() ? -(V.row(m) - V.row(d)).cwiseAbs().maxCoeff() : dotRow(V, m, target);
       if (x > best) {
         best = x;
         arg = m;
