@@ -25,3 +25,21 @@ mforge_apply_common(verify_bench)
 add_executable(pomdp_bench pomdp_bench.cpp)
 target_link_libraries(pomdp_bench PRIVATE mforge_bench_models mforge::pomdp benchmark::benchmark)
 mforge_apply_common(pomdp_bench)
+
+# runlog_bench: generates a ~1 GiB run log in /tmp and streams it with sim::RunLogReader; reports
+# records/s and peak RSS (docs/benchmarks/runlog.md).
+add_executable(runlog_bench runlog_bench.cpp)
+target_link_libraries(runlog_bench PRIVATE mforge::sim CLI11::CLI11)
+mforge_apply_common(runlog_bench)
+
+# runtime_bench: Executor::step for a 10-state mission with 100 obstacles in view, and the line
+# protocol's frame formatting/parsing (docs/benchmarks/runtime.md; bench/runtime_table.sh).
+add_executable(runtime_bench runtime_bench.cpp)
+target_link_libraries(runtime_bench PRIVATE mforge::runtime mforge::cdlgen fmt::fmt benchmark::benchmark)
+mforge_apply_common(runtime_bench)
+
+# casebase_bench: records/s of `mforge casebase train`'s loop (read, features, matching and learning) on
+# a generated run log with obstacles (docs/benchmarks/casebase.md).
+add_executable(casebase_bench casebase_bench.cpp)
+target_link_libraries(casebase_bench PRIVATE mforge::casebase mforge::sim CLI11::CLI11)
+mforge_apply_common(casebase_bench)

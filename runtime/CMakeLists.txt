@@ -14,7 +14,7 @@ mforge_apply_common(mforge_runtime_ir_check)
 
 # The lean runtime (issue 4): executes the mission IR. C++17, no exceptions, no RTTI, no dependency
 # besides the standard library and the header-only IR; no allocation after Executor::init.
-add_library(mforge_runtime STATIC src/compile.cpp src/executor.cpp)
+add_library(mforge_runtime STATIC src/compile.cpp src/executor.cpp src/learning_momentum.cpp src/qlearn.cpp src/line_protocol.cpp src/cbr.cpp)
 add_library(mforge::runtime ALIAS mforge_runtime)
 target_include_directories(mforge_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mforge_runtime PUBLIC mforge::runtime_ir)
@@ -26,8 +26,12 @@ target_compile_options(mforge_runtime PRIVATE -std=c++17 -fno-exceptions -fno-rt
 # Tests (may use exceptions and GoogleTest). The allocation-counting test replaces the global
 # operator new/delete, so it is a binary of its own.
 mforge_add_test(mforge_runtime_tests
-  SOURCES tests/math_test.cpp tests/primitives_test.cpp tests/fsa_test.cpp tests/end_to_end_test.cpp
+  SOURCES tests/math_test.cpp tests/primitives_test.cpp tests/fsa_test.cpp tests/end_to_end_test.cpp tests/cbr_test.cpp
   DEPS mforge::runtime mforge::cdlgen)
 mforge_add_test(mforge_runtime_alloc_tests
   SOURCES tests/alloc_test.cpp
+  DEPS mforge::runtime)
+# Learning momentum and the QLEARN coordinator (GoTo_LM, QLEARN).
+mforge_add_test(mforge_runtime_learning_tests
+  SOURCES tests/learning_test.cpp
   DEPS mforge::runtime)

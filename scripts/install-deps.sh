@@ -14,6 +14,9 @@ PACKAGES=(
   libcli11-dev nlohmann-json3-dev libfmt-dev libsimdjson-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   graphviz time
+  # `mforge runtime emit`: cross-build the emitted program for aarch64 and replay it under qemu
+  # (tests/emit_test.cpp skips those tests when either is missing).
+  g++-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user
 )
 
 missing=()

@@ -12,8 +12,9 @@ mforge_add_library(sim
     src/svg.cpp
     src/run.cpp
     src/run_log.cpp
+    src/run_log_reader.cpp
   PUBLIC_DEPS mforge::support mforge::runtime
-  PRIVATE_DEPS CGAL::CGAL fmt::fmt)
+  PRIVATE_DEPS CGAL::CGAL fmt::fmt simdjson::simdjson)
 
 file(GLOB MFORGE_SIM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
 if(MFORGE_SIM_TESTS)

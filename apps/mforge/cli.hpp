@@ -42,5 +42,7 @@ void registerVerifyCommands(CLI::App& app, Dispatcher& dispatcher);   // verify
 void registerCdlgenCommands(CLI::App& app, Dispatcher& dispatcher);   // cdlgen
 void registerSimCommands(CLI::App& app, Dispatcher& dispatcher);      // sim field|show|info
 void registerRunCommands(CLI::App& app, Dispatcher& dispatcher);      // run
+void registerRuntimeCommands(CLI::App& app, Dispatcher& dispatcher);  // runtime emit
+void registerExperimentCommands(CLI::App& app, Dispatcher& dispatcher);  // experiment pomdp-cost|lm
 
 }  // namespace mforge::cli

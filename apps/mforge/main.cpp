@@ -24,6 +24,11 @@ int fail(const Error& error) {
   return kExitInternal;
 }
 
+// rltrain vi|pi (rltrain_commands.cpp).
+void registerRltrainCommands(CLI::App& app, Dispatcher& dispatcher);
+// casebase train|show|eval (casebase_commands.cpp).
+void registerCasebaseCommands(CLI::App& app, Dispatcher& dispatcher);
+
 void printJson(const nlohmann::ordered_json& object) {
   std::string text = object.dump(2);
   std::fwrite(text.data(), 1, text.size(), stdout);
@@ -45,6 +50,10 @@ int main(int argc, char** argv) {
   registerCdlgenCommands(app, dispatcher);
   registerSimCommands(app, dispatcher);
   registerRunCommands(app, dispatcher);
+  registerRuntimeCommands(app, dispatcher);
+  registerRltrainCommands(app, dispatcher);
+  registerCasebaseCommands(app, dispatcher);
+  registerExperimentCommands(app, dispatcher);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -81,6 +81,7 @@ struct SolveArgs {
   double precision = 1e-3;
   long long max_backups = 0;
   int max_nodes = 0;
+  int explore_beliefs = SolverOptions{}.explore_beliefs;
   unsigned long long seed = 0;
   double target = std::numeric_limits<double>::quiet_NaN();
   bool json = false;
@@ -97,6 +98,7 @@ int runSolve(const SolveArgs& args) {
   opt.precision = args.precision;
   opt.max_backups = args.max_backups;
   opt.seed = args.seed;
+  opt.explore_beliefs = args.explore_beliefs;
   // The limit covers the whole command: most of it for the search, the rest for the controller.
   opt.time_limit_s = args.time_limit > 0 ? 0.75 * args.time_limit : 0.0;
   if (auto v = opt.validate(); !v) return fail(v.error());
@@ -300,7 +302,10 @@ void registerPomdpCommands(CLI::App& app, Dispatcher& dispatcher) {
       ->check(CLI::NonNegativeNumber);
   c_solve->add_option("--max-nodes", solveArgs.max_nodes, "Largest policy graph to emit (0 = no limit)")
       ->check(CLI::NonNegativeNumber);
-  c_solve->add_option("--seed", solveArgs.seed, "Random seed (the solver is deterministic; kept for the contract)");
+  c_solve->add_option("--explore-beliefs", solveArgs.explore_beliefs,
+                      "Beliefs gathered by random exploration from b0 for Perseus stages (0 = none)")
+      ->capture_default_str()->check(CLI::Range(0, 1'000'000));
+  c_solve->add_option("--seed", solveArgs.seed, "Seed of the exploration walk (same seed and budget, same output)");
   c_solve->add_option("--target", solveArgs.target, "Exit 1 when the graph value is below this");
   c_solve->add_flag("--json", solveArgs.json, "Print the summary as one JSON object");
   c_solve->add_flag("-q,--quiet", solveArgs.quiet, "No progress table on stderr");

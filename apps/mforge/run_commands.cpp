@@ -1,8 +1,10 @@
 // mforge run: run every robot of a CDL mission in a simulated world (docs/sim.md "mforge run"):
 // the run log (docs/formats/runlog.md), an SVG of the world and trajectories, a JSON summary.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <sstream>
 #include <string>
@@ -11,7 +13,9 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
+#include "mforge/casebase/case_library.hpp"
 #include "mforge/cdlgen/frontend.hpp"
+#include "mforge/emit/record_io.hpp"
 #include "mforge/sim/run.hpp"
 #include "mforge/sim/run_log.hpp"
 #include "mforge/sim/svg.hpp"
@@ -34,7 +38,176 @@ struct RunArgs {
   double sensor_range = 1000.0;
   double sensor_noise = 0.0;
   bool json = false;
+  std::string record_io;           // --record-io DIR (docs/formats/line-protocol.md)
+  std::string lm_strategy = "balloon";
+  int lm_max_persistence = 15;
+  double q_gamma = 0.8;
+  std::string qtable;
+  std::string cases;               // --cases FILE: GoTo_CBR's case library (.cases or .json)
+  bool cbr_learn = false;
+  bool cbr_sqrt = false;
 };
+
+// GoTo_CBR's case library: --cases FILE (.cases or .json), else, when the mission has a CBR state,
+// MissionLab's fixed cbr_behavioral_select.cases next to the mission (MissionLab's controller opens that
+// name in the robot's working directory). With neither, the runtime's load error names what is missing.
+Expected<void> loadCases(const RunArgs& a, const runtime::Mission& mission, sim::RunOptions& o) {
+  std::string path = a.cases;
+  if (path.empty()) {
+    bool cbr = false;
+    for (const runtime::Fsa* f : mission.allFsas())
+      for (const runtime::State& s : f->states) cbr = cbr || s.assemblage == "GoTo_CBR" || s.assemblage == "GoToOutdoor_CBR";
+    for (const runtime::Robot& r : mission.robots)
+      for (const runtime::Output& out : r.outputs)
+        cbr = cbr || out.controller.agent == "GoTo_CBR" || out.controller.agent == "GoToOutdoor_CBR";
+    if (!cbr) return {};
+    std::filesystem::path beside = std::filesystem::path(a.mission).parent_path() / casebase::kMissionLabCasesFile;
+    if (!std::filesystem::exists(beside)) return {};
+    path = beside.string();
+    std::fprintf(stderr, "using the case library %s (MissionLab's file name; --cases FILE chooses another)\n",
+                 path.c_str());
+  }
+  auto lib = casebase::readCaseLibraryFile(path);
+  if (!lib) return lib.error();
+  if (lib->numRegions() != 0 && lib->numRegions() != o.cbr.features.num_regions)
+    return Error{ErrorCode::kBadInput,
+                 fmt::format("the case library has {} regions per case; the CBR controller uses {}", lib->numRegions(),
+                             o.cbr.features.num_regions),
+                 SourceLocation{path, 0, 0}};
+  o.cbr_cases = casebase::toRuntimeCases(*lib);
+  return {};
+}
+
+// ---- Q-tables (docs/formats/qtable.md) ----------------------------------------------------------
+
+constexpr long kMaxQEntries = 1L << 20;  // the runtime's limit per coordinator (qlearn.hpp)
+
+// Reads a Q-table file; a file that does not exist is an empty set (the run starts fresh).
+Expected<std::vector<sim::QTable>> readQTableFile(const std::string& path) {
+  std::vector<sim::QTable> out;
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec))
+    return Error{ErrorCode::kBadInput, "the Q-table path is a directory", SourceLocation{path, 0, 0}};
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return out;
+  std::string text;
+  char buf[65536];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) {
+    text.append(buf, n);
+    if (text.size() > (std::size_t{1} << 30)) {
+      std::fclose(f);
+      return Error{ErrorCode::kBadInput, "Q-table file is larger than 1 GiB", SourceLocation{path, 1, 1}};
+    }
+  }
+  std::fclose(f);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    int line = 1, col = 1;
+    for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
+      if (text[i] == '\n') { ++line; col = 1; } else { ++col; }
+    }
+    std::string what = e.what();
+    auto colon = what.find(": ");
+    return Error{ErrorCode::kBadInput, "invalid JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)),
+                 SourceLocation{path, line, col}};
+  }
+  auto bad = [&](const std::string& m) { return Error{ErrorCode::kBadInput, m, SourceLocation{path, 1, 1}}; };
+  if (!j.is_object() || j.value("format", "") != "mforge-qtable")
+    return bad("not an mforge Q-table (\"format\": \"mforge-qtable\" expected)");
+  if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<long long>() != 1)
+    return bad("unsupported Q-table version (1 expected)");
+  if (!j.contains("tables") || !j["tables"].is_array()) return bad("Q-table file has no \"tables\" list");
+  const auto& tables = j["tables"];
+  if (tables.size() > 4096) return bad("more than 4096 tables");
+  for (std::size_t i = 0; i < tables.size(); ++i) {
+    const auto& t = tables[i];
+    std::string where = fmt::format("tables[{}]", i);
+    if (!t.is_object()) return bad(where + ": expected an object");
+    sim::QTable q;
+    auto integer = [&](const char* key, long lo, long hi, long& v) -> bool {
+      if (!t.contains(key) || !t[key].is_number_integer()) return false;
+      long long x = t[key].get<long long>();
+      if (x < lo || x > hi) return false;
+      v = static_cast<long>(x);
+      return true;
+    };
+    auto number = [&](const char* key, double lo, double hi, double& v) -> bool {
+      if (!t.contains(key) || !t[key].is_number()) return false;
+      v = t[key].get<double>();
+      return std::isfinite(v) && v >= lo && v <= hi;
+    };
+    long learner = 0, states = 0, actions = 0, runs = 0;
+    if (!t.contains("robot") || !t["robot"].is_string()) return bad(where + ".robot: expected a string");
+    q.robot = t["robot"].get<std::string>();
+    if (!integer("learner", 0, 1000000, learner)) return bad(where + ".learner: expected an integer >= 0");
+    if (!integer("states", 1, kMaxQEntries, states)) return bad(where + fmt::format(".states: expected an integer in [1, {}]", kMaxQEntries));
+    if (!integer("actions", 1, kMaxQEntries, actions)) return bad(where + fmt::format(".actions: expected an integer in [1, {}]", kMaxQEntries));
+    if (states * actions > kMaxQEntries) return bad(where + fmt::format(": states x actions exceeds {}", kMaxQEntries));
+    if (!integer("runs", 0, 1L << 40, runs)) return bad(where + ".runs: expected an integer >= 0");
+    if (!number("alpha", 0.0, 1.0, q.alpha)) return bad(where + ".alpha: expected a number in [0, 1]");
+    if (!number("epsilon", 0.0, 1.0, q.epsilon)) return bad(where + ".epsilon: expected a number in [0, 1]");
+    if (t.contains("gamma") && !number("gamma", 0.0, 1.0, q.gamma)) return bad(where + ".gamma: expected a number in [0, 1]");
+    for (const char* key : {"triggers", "assemblages"}) {
+      if (!t.contains(key)) continue;
+      if (!t[key].is_array() || t[key].size() > 64) return bad(where + "." + key + ": expected a list of names");
+      for (const auto& n : t[key]) {
+        if (!n.is_string()) return bad(where + "." + key + ": expected a list of names");
+        (std::string(key) == "triggers" ? q.triggers : q.assemblages).push_back(n.get<std::string>());
+      }
+    }
+    if (!t.contains("q") || !t["q"].is_array() || static_cast<long>(t["q"].size()) != states)
+      return bad(where + fmt::format(".q: expected {} rows", states));
+    q.q.reserve(static_cast<std::size_t>(states * actions));
+    for (std::size_t r = 0; r < t["q"].size(); ++r) {
+      const auto& row = t["q"][r];
+      if (!row.is_array() || static_cast<long>(row.size()) != actions)
+        return bad(where + fmt::format(".q[{}]: expected {} numbers", r, actions));
+      for (const auto& v : row) {
+        if (!v.is_number() || !std::isfinite(v.get<double>())) return bad(where + fmt::format(".q[{}]: expected finite numbers", r));
+        q.q.push_back(v.get<double>());
+      }
+    }
+    q.learner = static_cast<int>(learner);
+    q.states = static_cast<int>(states);
+    q.actions = static_cast<int>(actions);
+    q.runs = runs;
+    out.push_back(std::move(q));
+  }
+  return out;
+}
+
+std::string qTableJson(const std::vector<sim::QTable>& tables, const std::string& mission) {
+  nlohmann::ordered_json j;
+  j["format"] = "mforge-qtable";
+  j["version"] = 1;
+  j["mission"] = mission;
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const sim::QTable& t : tables) {
+    nlohmann::ordered_json e;
+    e["robot"] = t.robot;
+    e["learner"] = t.learner;
+    e["states"] = t.states;
+    e["actions"] = t.actions;
+    e["triggers"] = t.triggers;
+    e["assemblages"] = t.assemblages;
+    e["alpha"] = t.alpha;
+    e["epsilon"] = t.epsilon;
+    e["gamma"] = t.gamma;
+    e["runs"] = t.runs;
+    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+    for (int s = 0; s < t.states; ++s) {
+      nlohmann::ordered_json row = nlohmann::ordered_json::array();
+      for (int a = 0; a < t.actions; ++a) row.push_back(t.q[static_cast<std::size_t>(s) * t.actions + a]);
+      rows.push_back(row);
+    }
+    e["q"] = rows;
+    list.push_back(e);
+  }
+  j["tables"] = list;
+  return j.dump(1) + "\n";
+}
 
 // "X,Y" or "X,Y,HEADING" (degrees).
 Expected<std::vector<double>> parseStart(const std::string& text) {
@@ -89,6 +262,18 @@ int runRun(const RunArgs& a) {
   o.sensor_range = a.sensor_range;
   o.sensor_noise = a.sensor_noise;
   o.mission_path = a.mission;
+  if (a.lm_strategy == "balloon" || a.lm_strategy == "ballooning") o.lm_strategy = runtime::LmStrategy::kBallooning;
+  else if (a.lm_strategy == "squeeze" || a.lm_strategy == "squeezing") o.lm_strategy = runtime::LmStrategy::kSqueezing;
+  else return fail(Error{ErrorCode::kUsage, fmt::format("--lm-strategy expects balloon or squeeze, got '{}'", a.lm_strategy), {}});
+  o.lm_max_persistence = a.lm_max_persistence;
+  o.q_gamma = a.q_gamma;
+  o.cbr.learn = a.cbr_learn;
+  o.cbr.sqrt_similarity = a.cbr_sqrt;
+  if (!a.qtable.empty()) {
+    auto tables = readQTableFile(a.qtable);
+    if (!tables) return fail(tables.error());
+    o.qtables_in = std::move(*tables);
+  }
   if (!a.start.empty()) {
     auto s = parseStart(a.start);
     if (!s) return fail(s.error());
@@ -103,6 +288,7 @@ int runRun(const RunArgs& a) {
     if (const char* env = std::getenv("MFORGE_CDL_LIB"); env && *env) libs.dirs.push_back(env);
   auto loaded = cdl::loadMissionFile(a.mission, libs);
   if (!loaded) return fail(loaded.error());
+  if (auto c = loadCases(a, loaded->mission, o); !c) return fail(c.error());
   for (const cdl::Warning& w : loaded->warnings)
     if (w.where.file == a.mission) std::fprintf(stderr, "%s\n", w.str().c_str());
 
@@ -117,11 +303,18 @@ int runRun(const RunArgs& a) {
   std::ostringstream log_text;
   std::unique_ptr<sim::RunLogWriter> writer;
   if (!a.log.empty()) writer = std::make_unique<sim::RunLogWriter>(log_text, a.log_obstacles);
+  std::unique_ptr<emit::LineIoRecorder> recorder;
+  if (!a.record_io.empty()) o.record_io = (recorder = std::make_unique<emit::LineIoRecorder>(a.record_io)).get();
   auto run = sim::runMission(loaded->mission, *world, o, writer.get());
   if (!run) return fail(run.error());
+  if (recorder)
+    if (auto w = recorder->finish(); !w) return fail(w.error());
   const sim::RunSummary& r = *run;
 
   std::vector<std::string> inputs{a.mission, a.world};
+  // The learned tables replace the file (or create it): the next run continues from them.
+  if (!a.qtable.empty() && !r.qtables.empty())
+    if (auto w = writeArtifact(a.qtable, qTableJson(r.qtables, a.mission), inputs); !w) return fail(w.error());
   if (!a.log.empty())
     if (auto w = writeArtifact(a.log, log_text.str(), inputs); !w) return fail(w.error());
   if (!a.svg.empty()) {
@@ -157,6 +350,8 @@ int runRun(const RunArgs& a) {
     j["robots"] = robots;
     if (!a.log.empty()) j["log"] = a.log;
     if (!a.svg.empty()) j["svg"] = a.svg;
+    if (!a.record_io.empty()) j["record_io"] = a.record_io;
+    if (!a.qtable.empty() && !r.qtables.empty()) j["qtable"] = a.qtable;
     j["time_s"] = seconds;
     printJson(j);
   } else {
@@ -194,6 +389,21 @@ void registerRunCommands(CLI::App& app, Dispatcher& dispatcher) {
       ->capture_default_str();
   c->add_option("--sensor-noise", a->sensor_noise, "Std-dev (m) of Gaussian noise on perceived positions (seeded)")
       ->capture_default_str();
+  c->add_option("--lm-strategy", a->lm_strategy,
+                "Learning momentum (GoTo_LM) when blocked by obstacles: balloon (grow the sphere) or squeeze (shrink it)")
+      ->capture_default_str();
+  c->add_option("--lm-max-persistence", a->lm_max_persistence, "Learning momentum's largest wander persistence (cycles)")
+      ->capture_default_str();
+  c->add_option("--q-gamma", a->q_gamma, "QLEARN discount factor")->capture_default_str();
+  c->add_option("--qtable", a->qtable,
+                "QLEARN Q-table (JSON, docs/formats/qtable.md): loaded if it exists, rewritten with the learned table");
+  c->add_option("--cases", a->cases,
+                "CBR case library for GoTo_CBR (MissionLab .cases or mforge JSON, docs/formats/cases.md); "
+                "default: cbr_behavioral_select.cases beside the mission");
+  c->add_flag("--cbr-learn", a->cbr_learn, "CBR online learning: case success and case creation (library capped at 10)");
+  c->add_flag("--cbr-sqrt-similarity", a->cbr_sqrt, "CBR spatial similarity with the seed report's square root");
+  c->add_option("--record-io", a->record_io,
+                "Write each robot's line-protocol streams to DIR/<robot>/{sensors,commands}.txt (replay with runtime emit)");
   c->add_flag("--json", a->json, "Print a JSON summary on stdout");
   dispatcher.bind(c, [a] { return runRun(*a); });
 }

@@ -17,6 +17,8 @@ namespace {
 
 // Largest |N|·|S| for which we allocate the pair-indexed arrays.
 constexpr std::size_t kMaxPairs = 400'000'000;
+// Blocks up to this size are always factorised (the LU is cheap whatever its fill).
+constexpr long kAlwaysDirect = 20'000;
 
 struct PairSystem {
   const Model& m;
@@ -74,6 +76,12 @@ Expected<void> solvePart(const PairSystem& sys, const std::vector<std::size_t>& 
     });
     rhs[i] = b;
   }
+  if (triplets.size() == static_cast<std::size_t>(n)) {
+    // No pair of the part depends on another: the values are the right-hand side (back
+    // substitution; the common case for a node of an acyclic part of the graph).
+    for (long i = 0; i < n; ++i) x[static_cast<long>(part[i])] = rhs[i];
+    return {};
+  }
   Eigen::SparseMatrix<double, Eigen::ColMajor, int> A(n, n);
   A.setFromTriplets(triplets.begin(), triplets.end());
   triplets.clear();
@@ -81,14 +89,36 @@ Expected<void> solvePart(const PairSystem& sys, const std::vector<std::size_t>& 
 
   Vector sol;
   bool solved = false;
-  if (opt.method != ExactOptions::Method::kIterative &&
-      (opt.method == ExactOptions::Method::kDirect || static_cast<std::size_t>(n) <= opt.max_direct_unknowns)) {
+  bool direct = opt.method == ExactOptions::Method::kDirect ||
+                (opt.method == ExactOptions::Method::kAuto && static_cast<std::size_t>(n) <= opt.max_direct_unknowns);
+  // The symmetric strategy with METIS ordering: on controller systems (a few non-zeros per row,
+  // long cycles through the graph) it fills in far less than the default unsymmetric COLAMD —
+  // measured 2.5 s vs 25 s on a 98-node hallway2 graph, 8.7 s vs 12 s on RockSample[7,8].
+  auto configure = [](double* control) {
+    control[UMFPACK_STRATEGY] = UMFPACK_STRATEGY_SYMMETRIC;
+    control[UMFPACK_ORDERING] = UMFPACK_ORDERING_METIS;
+  };
+  if (direct && opt.method == ExactOptions::Method::kAuto && n > kAlwaysDirect) {
+    // Large blocks: factorise only if UMFPACK's own estimate of the factorisation's flops is below
+    // what Gauss–Seidel would spend (sweeps to the tolerance × non-zeros): long cycles through a
+    // controller can make the LU fill in badly (measured: 29 s LU vs 8 s Gauss–Seidel on a
+    // 2080-node hallway2 controller).
+    A.makeCompressed();
+    double control[UMFPACK_CONTROL], info[UMFPACK_INFO];
+    umfpack_di_defaults(control);
+    configure(control);
+    void* symbolic = nullptr;
+    if (umfpack_di_symbolic(static_cast<int>(n), static_cast<int>(n), A.outerIndexPtr(), A.innerIndexPtr(),
+                            A.valuePtr(), &symbolic, control, info) == UMFPACK_OK) {
+      const double sweeps = std::log(std::max(1e-300, opt.tolerance)) / std::log(std::max(1e-12, gamma));
+      const double gs_flops = 2.0 * static_cast<double>(A.nonZeros()) * std::max(1.0, sweeps);
+      if (info[UMFPACK_FLOPS_ESTIMATE] > gs_flops) direct = false;
+    }
+    if (symbolic) umfpack_di_free_symbolic(&symbolic);
+  }
+  if (direct) {
     Eigen::UmfPackLU<Eigen::SparseMatrix<double, Eigen::ColMajor, int>> lu;
-    // The symmetric strategy with METIS ordering: on controller systems (a few non-zeros per row,
-    // long cycles through the graph) it fills in far less than the default unsymmetric COLAMD —
-    // measured 2.5 s vs 25 s on a 98-node hallway2 graph, 8.7 s vs 12 s on RockSample[7,8].
-    lu.umfpackControl()(UMFPACK_STRATEGY) = UMFPACK_STRATEGY_SYMMETRIC;
-    lu.umfpackControl()(UMFPACK_ORDERING) = UMFPACK_ORDERING_METIS;
+    configure(lu.umfpackControl().data());
     lu.compute(A);
     if (lu.info() == Eigen::Success) {
       sol = lu.solve(rhs);
@@ -120,6 +150,69 @@ Expected<void> solvePart(const PairSystem& sys, const std::vector<std::size_t>& 
   }
   for (long i = 0; i < n; ++i) x[static_cast<long>(part[i])] = sol[i];
   return {};
+}
+
+// Strongly connected components of the node graph (edges: node -> its successors), listed so that
+// every component comes after all components it can reach (Tarjan's order, iterative). Solving the
+// components in this order makes the system block triangular: each block sees only solved values.
+std::vector<std::vector<int>> componentsSuccessorsFirst(const Model& m, const PolicyGraph& g) {
+  const int N = g.size();
+  auto successors = [&](int n) -> std::vector<int> {
+    const PolicyNode& node = g.nodes[n];
+    if (m.isMdp()) return {node.successor.empty() ? n : node.successor[0]};
+    std::vector<int> out;
+    for (int s : node.successor)
+      if (s >= 0) out.push_back(s);
+    return out;
+  };
+  std::vector<int> index(static_cast<std::size_t>(N), -1), low(static_cast<std::size_t>(N), 0);
+  std::vector<char> on_stack(static_cast<std::size_t>(N), 0);
+  std::vector<int> stack;
+  std::vector<std::vector<int>> components;
+  struct Frame {
+    int node;
+    std::vector<int> next;
+    std::size_t pos;
+  };
+  int counter = 0;
+  for (int root = 0; root < N; ++root) {
+    if (index[root] >= 0) continue;
+    std::vector<Frame> frames;
+    auto open = [&](int n) {
+      index[n] = low[n] = counter++;
+      stack.push_back(n);
+      on_stack[n] = 1;
+      frames.push_back({n, successors(n), 0});
+    };
+    open(root);
+    while (!frames.empty()) {
+      Frame& f = frames.back();
+      if (f.pos < f.next.size()) {
+        const int w = f.next[f.pos++];
+        if (index[w] < 0) {
+          open(w);
+        } else if (on_stack[w]) {
+          low[f.node] = std::min(low[f.node], index[w]);
+        }
+        continue;
+      }
+      const int v = f.node;
+      frames.pop_back();
+      if (!frames.empty()) low[frames.back().node] = std::min(low[frames.back().node], low[v]);
+      if (low[v] == index[v]) {
+        std::vector<int> comp;
+        int w = -1;
+        do {
+          w = stack.back();
+          stack.pop_back();
+          on_stack[w] = 0;
+          comp.push_back(w);
+        } while (w != v);
+        components.push_back(std::move(comp));
+      }
+    }
+  }
+  return components;
 }
 
 // Deterministic uniform double in [0, 1) from a 64-bit engine, identical on every platform.
@@ -180,16 +273,26 @@ Expected<ExactValue> evaluateExact(const Model& model, const PolicyGraph& graph,
     for (long n = 0; n < rows; ++n)
       for (std::size_t s = 0; s < S; ++s) x[static_cast<long>(n * S + s)] = (*options.initial)(n, static_cast<long>(s));
   }
-  if (auto r = solvePart(sys, part1, x, options, result.method); !r) return r.error();
-  std::size_t unknowns = part1.size();
-  if (options.full_vectors) {
-    std::vector<std::size_t> part2;
-    for (std::size_t p = 0; p < N * S; ++p)
-      if (!seen[p]) part2.push_back(p);
-    if (auto r = solvePart(sys, part2, x, options, result.method); !r) return r.error();
-    unknowns += part2.size();
+  // Both parts are solved one strongly connected component of the graph at a time, successors
+  // first: a controller that is acyclic apart from small loops (the solver's record controller,
+  // whose nodes point to older nodes) is solved by back substitution and small blocks.
+  const auto components = componentsSuccessorsFirst(model, graph);
+  std::size_t unknowns = 0;
+  std::vector<std::size_t> part;
+  for (int pass = 0; pass < (options.full_vectors ? 2 : 1); ++pass) {
+    const char want = pass == 0 ? 1 : 0;  // pass 0: pairs the start reaches; pass 1: the rest
+    for (const auto& comp : components) {
+      part.clear();
+      for (int n : comp)
+        for (std::size_t s = 0; s < S; ++s)
+          if (seen[sys.pairId(n, static_cast<int>(s))] == want) part.push_back(sys.pairId(n, static_cast<int>(s)));
+      std::sort(part.begin(), part.end());
+      if (auto r = solvePart(sys, part, x, options, result.method); !r) return r.error();
+      unknowns += part.size();
+    }
   }
   result.unknowns = unknowns;
+  if (result.method.empty()) result.method = "substitution";  // no block needed a factorisation
   result.values.resize(static_cast<long>(N), static_cast<long>(S));
   for (std::size_t n = 0; n < N; ++n)
     for (std::size_t s = 0; s < S; ++s) result.values(static_cast<long>(n), static_cast<long>(s)) = x[static_cast<long>(n * S + s)];

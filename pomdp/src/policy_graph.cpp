@@ -413,6 +413,12 @@ PolicyGraph improve(const Model& model, const PolicyGraph& input, const ImproveO
     return g;
   }
   Eigen::MatrixXd V = std::move(*first);
+  // An iteration costs about one evaluation: do not start one that would run past the limit.
+  double eval_s = elapsed();
+  auto noTimeForIteration = [&] { return opt.time_limit_s > 0 && elapsed() + 1.5 * eval_s > opt.time_limit_s; };
+  // Growing the graph past max_improve_pairs would make each evaluation too slow.
+  const int max_grow = static_cast<int>(std::min<std::size_t>(
+      std::numeric_limits<int>::max(), opt.max_improve_pairs / static_cast<std::size_t>(std::max(1, model.numStates()))));
   sum.initial_value = startValue(model, g, V);
   const bool budget = opt.max_nodes > 0;
   PolicyGraph best = g;
@@ -425,7 +431,7 @@ PolicyGraph improve(const Model& model, const PolicyGraph& input, const ImproveO
   }
   const double tol = 1e-9 * std::max(1.0, std::abs(sum.initial_value));
   int stalls = 0;
-  for (int iter = 0; iter < opt.max_iterations && !outOfTime(); ++iter) {
+  for (int iter = 0; iter < opt.max_iterations && !outOfTime() && !noTimeForIteration(); ++iter) {
     if (budget && g.size() > opt.max_nodes) {
       RowMatrix Vr = V;
       g = shrink(model, g, Vr, opt.max_nodes, updater, opt);
@@ -457,7 +463,7 @@ PolicyGraph improve(const Model& model, const PolicyGraph& input, const ImproveO
     std::vector<Vector> added;
     bool changed = false;
     for (const Visit& v : visits) {
-      if (outOfTime()) break;
+      if (opt.time_limit_s > 0 && elapsed() + eval_s > opt.time_limit_s) break;  // leave time to evaluate
       double current = -std::numeric_limits<double>::infinity();
       for (int j = 0; j < g.size(); ++j) current = std::max(current, dotRow(Vr, j, v.belief));
       Candidate c = backupAt(model, Vr, v.belief, updater, possible, v.node);
@@ -478,7 +484,7 @@ PolicyGraph improve(const Model& model, const PolicyGraph& input, const ImproveO
         guess.row(dominated) = nv.transpose();
         replaced[dominated] = 1;
         changed = true;
-      } else if (!budget || next.size() < opt.max_nodes) {
+      } else if ((!budget || next.size() < opt.max_nodes) && next.size() < max_grow) {
         next.nodes.push_back(PolicyNode{c.action, c.successor});
         added.push_back(std::move(nv));
         changed = true;
@@ -488,8 +494,10 @@ PolicyGraph improve(const Model& model, const PolicyGraph& input, const ImproveO
     Eigen::MatrixXd full_guess(next.size(), V.cols());
     full_guess.topRows(guess.rows()) = guess;
     for (std::size_t k = 0; k < added.size(); ++k) full_guess.row(guess.rows() + static_cast<long>(k)) = added[k].transpose();
+    const double eval_start = elapsed();
     auto e2 = evaluateIterative(model, next, full_guess);
     if (!e2) break;
+    eval_s = elapsed() - eval_start;
     Eigen::MatrixXd Vn = std::move(*e2);
     restart(model, next, Vn);
     const double value = startValue(model, next, Vn);
@@ -640,7 +648,9 @@ PolicyGraph policyGraphFromSolution(const Model& model, const Solution& solution
   };
   std::vector<Candidate> candidates;
   // Screening needs only the value from b0: solve just the pairs the start reaches.
+  double last_cost = 0.0;  // seconds the last screening took: merged candidates cost about as much
   auto consider = [&](PolicyGraph g, const char* origin, Eigen::MatrixXd* values_out = nullptr) {
+    const double begin = used();
     ExactOptions eo;
     eo.method = ExactOptions::Method::kIterative;
     eo.tolerance = 1e-10;
@@ -649,7 +659,10 @@ PolicyGraph policyGraphFromSolution(const Model& model, const Solution& solution
     if (!ev) return;
     if (values_out) *values_out = ev->values;
     candidates.push_back({std::move(g), ev->start_value, origin});
+    last_cost = used() - begin;
   };
+  // Screening merged candidates may use half of the time; policy iteration gets the rest.
+  auto noTimeToScreen = [&] { return options.time_limit_s > 0 && used() + last_cost > 0.5 * options.time_limit_s; };
 
   // 1. The record controller (value ≥ the lower bound) and its value-merged quotients: nodes of the
   //    same action whose value vectors agree within δ are merged, for a decreasing series of δ.
@@ -666,15 +679,20 @@ PolicyGraph policyGraphFromSolution(const Model& model, const Solution& solution
       rec = std::move(d);
     }
   }
-  if (rec.size() <= options.max_record_nodes &&
-      countReachablePairs(model, rec, options.max_record_pairs + 1) <= options.max_record_pairs) {
+  // Evaluating the record controller is cheap at any size (it is acyclic apart from the blind
+  // vectors' loops: evaluateExact solves it by substitution); merging it is not.
+  const bool small_record = rec.size() <= options.max_record_nodes &&
+                            countReachablePairs(model, rec, options.max_record_pairs + 1) <= options.max_record_pairs;
+  {
     Eigen::MatrixXd V;
     consider(rec, "record", &V);
-    if (V.size() > 0) {
+    // 2. The witness controller: one node per live vector (compact; screened before the merges).
+    consider(graphFromWitnesses(model, solution.alphas, start_alpha), "witness");
+    if (V.size() > 0 && small_record) {
       const double scale = std::max(1e-12, V.cwiseAbs().maxCoeff());
       int last_size = -1;
       for (double f : {0.3, 0.1, 0.03, 0.01, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5}) {
-        if (outOfTime()) break;
+        if (noTimeToScreen()) break;
         PolicyGraph m = mergeByValue(model, rec, V, f * scale);
         if (m.size() >= rec.size()) break;
         if (m.size() == last_size) continue;
@@ -683,8 +701,6 @@ PolicyGraph policyGraphFromSolution(const Model& model, const Solution& solution
       }
     }
   }
-  // 2. The witness controller: one node per live vector.
-  consider(graphFromWitnesses(model, solution.alphas, start_alpha), "witness");
 
   // Pick the smallest candidate within the node budget whose value is within the compact tolerance
   // of the best one, then improve it by policy iteration with the remaining time.
@@ -710,7 +726,9 @@ PolicyGraph policyGraphFromSolution(const Model& model, const Solution& solution
   s.initial_value = s.final_value = pick->value;
   s.nodes_before = s.nodes_after = pick->graph.size();
   const std::size_t pick_pairs = static_cast<std::size_t>(pick->graph.size()) * static_cast<std::size_t>(model.numStates());
-  if (pick_pairs > options.max_improve_pairs || outOfTime()) {
+  // Policy iteration starts with an evaluation of the pick, about as costly as its screening.
+  if (pick_pairs > options.max_improve_pairs || outOfTime() ||
+      (options.time_limit_s > 0 && used() + last_cost > options.time_limit_s)) {
     if (summary) *summary = s;
     return pick->graph;
   }

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <optional>
+#include <random>
 #include <unordered_map>
 #include <unordered_set>
 
@@ -31,6 +32,7 @@ Expected<void> SolverOptions::validate() const {
   if (max_backups < 0) return bad("max backups must be >= 0");
   if (!(trial_gap_fraction > 0.0 && trial_gap_fraction < 1.0)) return bad("trial gap fraction must be in (0, 1)");
   if (!(prune_growth > 1.0)) return bad("prune growth must be > 1");
+  if (explore_beliefs < 0 || explore_beliefs > 10'000'000) return bad("explore beliefs must be in [0, 10000000]");
   return {};
 }
 
@@ -339,6 +341,7 @@ class Search {
     max_depth_ = static_cast<int>(std::clamp(
         std::log(opt_.precision * (1.0 - m_.discount) / rrange) / std::log(m_.discount), 10.0, 2000.0));
     last_prune_size_ = lb_.activeCount();
+    if (opt_.explore_beliefs > 0) collectExploreSet();
 
     Solution sol;
     recordLower();
@@ -448,6 +451,70 @@ class Search {
     return best;
   }
 
+  // Beliefs reached from b0 by random actions and sampled observations (a walk restarts at b0
+  // with probability 1 − γ per step): PBVI/Perseus's belief set. Deterministic (fixed seed).
+  void collectExploreSet() {
+    std::mt19937_64 rng(0x9e3779b97f4a7c15ull ^ opt_.seed);
+    auto u01 = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+    std::unordered_set<std::uint64_t> seen;
+    Belief b = root_;
+    std::vector<Branch> branches;
+    const int target = opt_.explore_beliefs;
+    for (int steps = 0; static_cast<int>(explore_.size()) < target && steps < 20 * target; ++steps) {
+      if (outOfTime()) break;
+      if (u01() > m_.discount) b = root_;
+      const int a = static_cast<int>(rng() % static_cast<std::uint64_t>(m_.numActions()));
+      updater_.expand(b, a, branches);
+      if (branches.empty()) { b = root_; continue; }
+      double u = u01(), acc = 0.0;
+      std::size_t k = 0;
+      for (; k + 1 < branches.size(); ++k) {
+        acc += branches[k].probability;
+        if (u < acc) break;
+      }
+      b = branches[k].belief;
+      if (seen.insert(b.hash()).second) explore_.push_back(b);
+    }
+  }
+
+  // Perseus: back up the beliefs of the stage's set (the explored beliefs and the upper bound's
+  // points) in a shuffled order, skipping those a vector made earlier in the same stage already
+  // improved; a new stage starts when every belief has been improved.
+  bool perseusStep(Expansion& ex) {
+    if (perseus_pos_ >= perseus_order_.size()) {
+      stage_.clear();
+      std::vector<const Belief*> points;
+      ub_->collectBeliefs(points);
+      for (const Belief& b : explore_) stage_.push_back(b);
+      for (const Belief* b : points) stage_.push_back(*b);
+      if (stage_.empty()) return false;
+      perseus_order_.resize(stage_.size());
+      explore_value_.resize(stage_.size());
+      for (std::size_t i = 0; i < stage_.size(); ++i) {
+        perseus_order_[i] = i;
+        explore_value_[i] = lb_.value(stage_[i]);
+      }
+      std::mt19937_64 rng(0x51ed270b27e1a3c5ull + perseus_stage_++);
+      for (std::size_t i = perseus_order_.size(); i > 1; --i) std::swap(perseus_order_[i - 1], perseus_order_[rng() % i]);
+      perseus_stage_value_ = explore_value_;
+      perseus_pos_ = 0;
+    }
+    while (perseus_pos_ < perseus_order_.size()) {
+      const std::size_t i = perseus_order_[perseus_pos_++];
+      if (explore_value_[i] > perseus_stage_value_[i]) continue;  // already improved this stage
+      ex.ub.clear();
+      expandAll(stage_[i], ex);
+      const std::size_t before = lb_.activeCount();
+      backupLower(stage_[i], ex);
+      if (lb_.activeCount() > before) {
+        const Vector& alpha = lb_.vectors().back().values;
+        for (std::size_t j = 0; j < stage_.size(); ++j) explore_value_[j] = std::max(explore_value_[j], stage_[j].dot(alpha));
+      }
+      return true;
+    }
+    return true;
+  }
+
   // Point-based backup of the lower bound at b; adds the new vector if it improves b.
   void backupLower(const Belief& b, const Expansion& ex) {
     const int A = m_.numActions();
@@ -536,6 +603,14 @@ class Search {
     std::vector<const Belief*> beliefs;
     ub_->collectBeliefs(beliefs);
     Expansion ex;
+    if (opt_.explore_beliefs > 0) {
+      while (static_cast<double>(sweep_backups_) < opt_.sweep_ratio * static_cast<double>(backups_ - sweep_backups_)) {
+        if (outOfTime() || outOfBackups()) return;
+        if (!perseusStep(ex)) break;
+        ++sweep_backups_;
+      }
+      return;
+    }
     for (auto it = beliefs.rbegin(); it != beliefs.rend(); ++it) {
       if (static_cast<double>(sweep_backups_) >= opt_.sweep_ratio * static_cast<double>(backups_ - sweep_backups_)) break;
       if (outOfTime() || outOfBackups()) break;
@@ -590,6 +665,12 @@ class Search {
   double prune_seconds_per_work_ = 0.0;
   std::int64_t sweep_backups_ = 0;
   double last_report_ = -1e9;
+  std::vector<Belief> explore_;
+  std::vector<Belief> stage_;  // the current Perseus stage's beliefs
+  std::vector<double> explore_value_, perseus_stage_value_;
+  std::vector<std::size_t> perseus_order_;
+  std::size_t perseus_pos_ = 0;
+  std::uint64_t perseus_stage_ = 0;
   std::vector<std::pair<double, double>> history_;
 };
 

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "mforge/runtime/program.hpp"
+#include "mforge/runtime/qlearn.hpp"
 
 namespace mforge::runtime {
 namespace {
@@ -37,6 +38,7 @@ const ClassName kClassNames[] = {
 class Compiler {
  public:
   Compiler(const Mission& m, Program& p, LoadError& e) : mission_(m), prog_(p), err_(e) {}
+  void setInputs(const CompileInputs* inputs) { inputs_ = inputs; }
 
   bool robot(int index);
 
@@ -49,6 +51,9 @@ class Compiler {
   bool fsa(const Fsa& f, int& out_index);
   bool state(const State& s, int& behavior);
   bool trigger(const Rule& r, int& root);
+  bool goToLm(const std::vector<Parameter>& ps, Behavior& b);
+  bool goToCbr(const State& s, Behavior& b);
+  bool qlearn(const Coordinator& c, int& behavior);
 
   // parameter readers (false + error on a wrong type)
   bool num(const std::vector<Parameter>& ps, const char* name, double def, double& out);
@@ -77,6 +82,7 @@ class Compiler {
   }
 
   const Mission& mission_;
+  const CompileInputs* inputs_ = nullptr;
   Program& prog_;
   LoadError& err_;
   std::string context_;
@@ -218,6 +224,7 @@ bool Compiler::controller(const Controller& c, int& fsa_index, int& behavior_ind
       return state(s, behavior_index);
     }
     case Controller::Kind::kCoordinator:
+      if (c.coordinator.size() == 1 && c.coordinator[0].kind == "QLEARN") return qlearn(c.coordinator[0], behavior_index);
       return fail("an inline " + (c.coordinator.empty() ? std::string("coordinator") : c.coordinator[0].kind) +
                   " controller is not implemented by the runtime (only library assemblages and FSAs)");
     case Controller::Kind::kNone: break;
@@ -307,6 +314,7 @@ bool Compiler::state(const State& s, int& behavior) {
     b.sub_fsa = fi;
     return finish();
   }
+  if (s.coordinator.size() == 1 && s.coordinator[0].kind == "QLEARN") return qlearn(s.coordinator[0], behavior);
   if (!s.coordinator.empty())
     return fail("inline " + s.coordinator[0].kind + " is not implemented by the runtime (only library assemblages)");
   if (a.empty()) return fail("unresolved behavior (no assemblage)");
@@ -439,12 +447,197 @@ bool Compiler::state(const State& s, int& behavior) {
     return finish();
   }
   if (a == "Spin") return notImplemented("SPIN");
-  if (a == "GoTo_LM") return notImplemented("DATABASE_DOUBLE (learning-momentum gains)");
-  if (a == "GoTo_CBR" || a == "GoToOutdoor_CBR") return notImplemented("CBRGetCase");
-  if (a == "COOP" || a == "FSA" || a == "QLEARN")
+  if (a == "GoTo_LM") return goToLm(ps, b) && finish();
+  if (a == "GoTo_CBR" || a == "GoToOutdoor_CBR") return goToCbr(s, b) && finish();
+  if (a == "ResetWorld") { b.kind = BehaviorKind::kResetWorld; return finish(); }  // ends the episode
+  if (a == "COOP" || a == "FSA")
     return fail("inline " + a + " network is not implemented by the runtime (only library assemblages)");
   return fail("assemblage '" + a + "'" + (s.defined_in.empty() ? "" : " (" + s.defined_in + ")") +
               " is not implemented by the runtime");
+}
+
+// GoTo_LM (agents.gen / agents.AuRA.urban): COOP{MoveToGoal, AVOID_OBSTACLES(sphere =
+// LM_sphere_of_influence, margin), NOISE(LM_wander_persistence), Telop} with the weights LM_move_to_goal_gain,
+// LM_object_gain, LM_wander_gain. The CDL values are the DATABASE nodes' initial values, in effect until
+// the robot's learning-momentum routine first writes the keys (PRIMITIVES.md §5).
+bool Compiler::goToLm(const std::vector<Parameter>& ps, Behavior& b) {
+  Vec2 goal;
+  double g = 0, av = 0, sp = 0, mg = 0, ng = 0;
+  if (!point(ps, "Goal_Location", Vec2(1.0, 1.0), goal) || !num(ps, "move_to_goal_gain", 1.0, g) ||
+      !num(ps, "avoid_obstacle_gain", 1.0, av) || !num(ps, "avoid_obstacle_sphere", 3.0, sp) ||
+      !num(ps, "avoid_obstacle_safety_margin", 0.5, mg) || !num(ps, "noise_gain", 0.0, ng))
+    return false;
+  b.kind = BehaviorKind::kCoop;
+  SchemaNode n;
+  n.kind = SchemaKind::kMoveToGoal;
+  n.weight = g; n.goal = goal; n.lm = LmBinding::kGoal;
+  addSchema(n);
+  SchemaNode o;
+  o.kind = SchemaKind::kAvoidObstacles;
+  o.weight = av; o.a = sp; o.b = mg; o.range = 1000.0; o.lm = LmBinding::kObstacle;
+  addSchema(o);
+  SchemaNode w;
+  w.kind = SchemaKind::kNoise;
+  w.weight = ng; w.persistence = 10; w.lm = LmBinding::kWander;
+  addSchema(w);
+  prog_.uses_lm = true;
+  return true;
+}
+
+// GoTo_CBR / GoToOutdoor_CBR (agents.AuRA.urban; our agents.gen wires them the same way):
+// CBRAgent(CBRGetCase(goal), COOP{MoveToGoal w = MoveToGoal_Gain, AVOID_OBSTACLES(Obstacle_Sphere,
+// margin) w = Obstacle_Gain, NOISE(Noise_Persistence) w = Noise_Gain, HeadRelUnitV(goal, Bias_Vector_X,
+// Bias_Vector_Y) w = Bias_Vector_Gain}). The outdoor variant swirls (SWIRL_STATIC_OBSTACLES takes the
+// case's obstacle gain) and keeps an AVOID_OBSTACLES of fixed gain %avoid_obstacle_gain (0.5) with the
+// case's sphere; both use %obstacle_safety_margin. Every bound value is a DATABASE_* read of what the
+// CBR controller posted (0 until it first runs). The case library comes from CompileInputs.
+bool Compiler::goToCbr(const State& s, Behavior& b) {
+  const std::vector<Parameter>& ps = s.parameters;
+  if (!inputs_ || !inputs_->cbr_cases)
+    return fail("assemblage '" + s.assemblage + "' uses primitive CBRGetCase, which needs a case library; none was given "
+                "(MissionLab reads cbr_behavioral_select.cases; mforge run --cases FILE)");
+  if (!inputs_->cbr.valid()) return fail("the CBR settings are not valid");
+  for (const CbrCase& c : *inputs_->cbr_cases)
+    if (c.features.spatial.num_regions != inputs_->cbr.features.num_regions)
+      return fail("CBR case " + std::to_string(c.id) + " has " + std::to_string(c.features.spatial.num_regions) +
+                  " regions; the controller uses " + std::to_string(inputs_->cbr.features.num_regions));
+  bool outdoor = s.assemblage == "GoToOutdoor_CBR";
+  Vec2 goal;
+  double margin = 0.5, fixed_gain = 0.5;
+  if (!point(ps, "Goal_Location", Vec2(1.0, 1.0), goal)) return false;
+  if (outdoor ? !num(ps, "obstacle_safety_margin", 0.5, margin) || !num(ps, "avoid_obstacle_gain", 0.5, fixed_gain)
+              : !num(ps, "avoid_obstacle_safety_margin", 0.5, margin))
+    return false;
+  b.kind = BehaviorKind::kCbr;
+  b.cbr_goal = goal;
+  b.cbr_range = 1000.0;
+  auto add = [&](SchemaKind kind, CbrBinding binding, double weight) {
+    SchemaNode n;
+    n.kind = kind;
+    n.weight = weight;
+    n.goal = goal;
+    n.b = margin;
+    n.range = 1000.0;
+    n.persistence = 0;
+    n.cbr = binding;
+    addSchema(n);
+  };
+  add(SchemaKind::kMoveToGoal, CbrBinding::kGoal, 0.0);
+  add(outdoor ? SchemaKind::kSwirlObstacles : SchemaKind::kAvoidObstacles, CbrBinding::kObstacle, 0.0);
+  add(SchemaKind::kNoise, CbrBinding::kNoise, 0.0);
+  add(SchemaKind::kBiasVector, CbrBinding::kBias, 0.0);
+  if (outdoor) add(SchemaKind::kAvoidObstacles, CbrBinding::kSphere, fixed_gain);
+  if (!prog_.uses_cbr) {  // one robot-global controller, whichever state runs it
+    prog_.uses_cbr = true;
+    prog_.cbr = inputs_->cbr;
+    prog_.cbr_cases = *inputs_->cbr_cases;
+  }
+  return true;
+}
+
+// QLEARN(triggers[...], society[...], reinforcers[...] = {state, action, value}, QfileName, ActionTimeout,
+// alpha, alphaDecay, random, randomDecay): its triggers and society members must be library triggers and
+// assemblages (the IR does not keep an inline primitive network's wiring).
+bool Compiler::qlearn(const Coordinator& c, int& behavior) {
+  std::vector<const CoordinatorMember*> trig, soc, reinf;
+  for (const CoordinatorMember& m : c.members) {
+    if (m.list == "triggers") trig.push_back(&m);
+    else if (m.list == "society") soc.push_back(&m);
+    else if (m.list == "reinforcers") reinf.push_back(&m);
+    else return fail("QLEARN member list '" + m.list + "' is not triggers, society or reinforcers");
+  }
+  if (soc.empty()) return fail("QLEARN has no society (no assemblage to choose)");
+  if (static_cast<int>(soc.size()) > kQMaxActions)
+    return fail("QLEARN has " + std::to_string(soc.size()) + " society members; the runtime allows " +
+                std::to_string(kQMaxActions));
+  if (static_cast<int>(trig.size()) > kQMaxTriggers)
+    return fail("QLEARN has " + std::to_string(trig.size()) + " triggers; the runtime allows " +
+                std::to_string(kQMaxTriggers));
+  const long actions = static_cast<long>(soc.size());
+  const long states = actions << trig.size();
+  if (states * actions > kQMaxEntries)
+    return fail("QLEARN's Q table would have " + std::to_string(states * actions) + " entries; the runtime allows " +
+                std::to_string(kQMaxEntries));
+  QLearnEntry q;
+  const std::vector<Parameter>& ps = c.parameters;
+  if (!num(ps, "ActionTimeout", 300.0, q.action_timeout) || !num(ps, "alpha", 0.1, q.alpha) ||
+      !num(ps, "alphaDecay", 1.0, q.alpha_decay) || !num(ps, "random", 0.1, q.epsilon) ||
+      !num(ps, "randomDecay", 1.0, q.epsilon_decay))
+    return false;
+  auto unit = [](double v) { return v >= 0.0 && v <= 1.0; };
+  if (!unit(q.alpha) || !unit(q.alpha_decay) || !unit(q.epsilon) || !unit(q.epsilon_decay))
+    return fail("QLEARN's alpha, alphaDecay, random and randomDecay must lie in [0, 1]");
+  if (q.action_timeout < 1.0) return fail("QLEARN's ActionTimeout must be at least 1 cycle");
+  std::string saved = context_;
+  // Triggers: each a library trigger, compiled like a rule's.
+  q.first_trigger = static_cast<int>(prog_.qlearn_triggers.size());
+  q.first_trigger_node = static_cast<int>(prog_.triggers.size());
+  for (const CoordinatorMember* m : trig) {
+    if (m->agent.empty()) return fail("QLEARN trigger [" + m->index + "] has no trigger");
+    context_ = saved + "QLEARN trigger [" + m->index + "]: ";
+    Rule r;
+    r.trigger = m->agent;
+    r.parameters = m->parameters;
+    int root = -1;
+    if (!trigger(r, root)) return false;
+    prog_.qlearn_triggers.push_back(root);
+    prog_.qlearn_trigger_names.push_back(m->agent);
+  }
+  q.num_triggers = static_cast<int>(trig.size());
+  q.num_trigger_nodes = static_cast<int>(prog_.triggers.size()) - q.first_trigger_node;
+  // Society: each a library assemblage, compiled like a state's.
+  Behavior b;
+  b.kind = BehaviorKind::kQLearn;
+  b.first_schema = static_cast<int>(prog_.schemas.size());
+  std::vector<int> members;
+  for (const CoordinatorMember* m : soc) {
+    context_ = saved + "QLEARN society [" + m->index + "]: ";
+    if (m->agent == "QLEARN" || m->agent == "COOP" || m->agent == "FSA")
+      return fail("an inline " + m->agent + " network is not implemented by the runtime (only library assemblages)");
+    State s;
+    s.name = m->index;
+    s.assemblage = m->agent;
+    s.parameters = m->parameters;
+    int mb = -1;
+    if (!state(s, mb)) return false;
+    members.push_back(mb);
+    prog_.qlearn_action_names.push_back(m->agent);
+  }
+  context_ = saved;
+  // Reinforcers: {state, action, value}, -1000 = any.
+  q.first_reinforcer = static_cast<int>(prog_.reinforcers.size());
+  for (const CoordinatorMember* m : reinf) {
+    const Parameter* p = findParameter(m->parameters, "value");
+    const Value* v = p ? &p->value : nullptr;
+    if (!v || v->kind != ValueKind::kList || v->list.size() != 3)
+      return fail("QLEARN reinforcers[" + m->index + "] must be {state, action, value}");
+    QReinforcer e;
+    double st = v->list[0], ac = v->list[1];
+    auto whole = [](double d) { return isFinite(d) && std::floor(d) == d; };
+    bool state_ok = whole(st) && (st == kQAny || (st >= 0 && st < static_cast<double>(states)));
+    bool action_ok = whole(ac) && (ac == kQAny || (ac >= 0 && ac < static_cast<double>(actions)));
+    if (!state_ok || !action_ok || !isFinite(v->list[2]))
+      return fail("QLEARN reinforcers[" + m->index + "] = {" + v->raw + "}: state must be in [0, " +
+                  std::to_string(states) + ") and action in [0, " + std::to_string(actions) +
+                  ") or -1000, value finite");
+    e.state = static_cast<int>(st);
+    e.action = static_cast<int>(ac);
+    e.value = v->list[2];
+    prog_.reinforcers.push_back(e);
+  }
+  q.num_reinforcers = static_cast<int>(reinf.size());
+  q.first_action = static_cast<int>(prog_.qlearn_actions.size());
+  for (int mb : members) prog_.qlearn_actions.push_back(mb);
+  q.num_actions = static_cast<int>(actions);
+  q.num_states = static_cast<int>(states);
+  q.first_q = static_cast<int>(prog_.q_values.size());
+  prog_.q_values.resize(prog_.q_values.size() + static_cast<std::size_t>(states * actions), 0.0);
+  b.qlearn = static_cast<int>(prog_.qlearners.size());
+  prog_.qlearners.push_back(q);
+  b.num_schemas = static_cast<int>(prog_.schemas.size()) - b.first_schema;
+  prog_.behaviors.push_back(b);
+  behavior = static_cast<int>(prog_.behaviors.size()) - 1;
+  return true;
 }
 
 bool Compiler::trigger(const Rule& r, int& root) {
@@ -532,9 +725,14 @@ bool classBitsForName(const std::string& name, std::uint32_t& bits) {
 }
 
 bool compile(const Mission& mission, int robot_index, Program& out, LoadError& error) {
+  return compile(mission, robot_index, CompileInputs(), out, error);
+}
+
+bool compile(const Mission& mission, int robot_index, const CompileInputs& inputs, Program& out, LoadError& error) {
   out = Program();
   error.message.clear();
   Compiler c(mission, out, error);
+  c.setInputs(&inputs);
   if (!c.robot(robot_index)) {
     out = Program();
     return false;

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "mforge/runtime/qlearn.hpp"
+
 namespace mforge::runtime {
 
 bool Executor::init(const Program& program, const ExecutorConfig& config) {
@@ -30,6 +32,14 @@ bool Executor::init(const Program& program, const ExecutorConfig& config) {
     past_.size = 300;
     past_.scale = 10.0;
   }
+  lm_ = LmState();
+  for (double& v : cbr_board_) v = 0.0;  // every CBR gain reads 0 until the first case is applied
+  if (program_.uses_cbr) cbr_.init(program_.cbr, program_.cbr_cases, config_.seed);
+  episode_done_ = false;
+  lm_table_ = lmDeltaTable(config_.lm.strategy);
+  for (std::size_t i = 0; i < program_.qlearners.size(); ++i) resetQLearn(static_cast<int>(i));
+  // Q tables start in U[1, 2) (MissionLab), drawn once per run from the seeded generator.
+  qInitTable(program_.q_values.data(), static_cast<int>(program_.q_values.size()), rng_);
   return ok;
 }
 
@@ -49,7 +59,7 @@ const char* Executor::currentTask(int fsa) const {
 }
 
 bool Executor::completed() const {
-  if (halted_) return true;
+  if (halted_ || episode_done_) return true;
   auto terminal = [&](int fi) {
     const FsaEntry& f = program_.fsas[static_cast<std::size_t>(fi)];
     return f.started && program_.states[static_cast<std::size_t>(f.current)].terminal();
@@ -193,6 +203,8 @@ void Executor::step(const SensorFrame& frame, Command& command) {
     }
   }
   if (halted_) { u = Vec2(); command.halted = true; command.pantilt_valid = false; }
+  // MissionLab's robot-global learning-momentum routine runs at the end of every (running) cycle.
+  if (program_.uses_lm && !halted_) lmEndOfCycle(lm_, config_.lm, lm_table_, Vec2(frame.pose.x, frame.pose.y), rng_);
   command.velocity = u;
   frame_ = nullptr;
   command_ = nullptr;
@@ -201,6 +213,7 @@ void Executor::step(const SensorFrame& frame, Command& command) {
 void Executor::resetBehavior(int bi) {
   const Behavior& b = program_.behaviors[static_cast<std::size_t>(bi)];
   for (int i = 0; i < b.num_schemas; ++i) program_.schemas[static_cast<std::size_t>(b.first_schema + i)].fresh = true;
+  if (b.kind == BehaviorKind::kQLearn) resetQLearn(b.qlearn);
   if (b.kind == BehaviorKind::kSubFsa) {
     FsaEntry& sub = program_.fsas[static_cast<std::size_t>(b.sub_fsa)];
     sub.started = false;  // restarts at Start (its first cycle outputs 0, as any FSA's)
@@ -278,11 +291,20 @@ Vec2 Executor::runBehavior(int bi) {
       for (int i = 0; i < b.num_schemas; ++i) {
         SchemaNode& n = program_.schemas[static_cast<std::size_t>(b.first_schema + i)];
         Vec2 v = runSchema(n);  // every member runs, weight 0 or not
-        sum += v * n.weight;
+        double w = n.weight;
+        if (lm_.started) {      // GoTo_LM's gains, once the LM routine has written them
+          if (n.lm == LmBinding::kGoal) w = lm_.values.goal_gain;
+          else if (n.lm == LmBinding::kObstacle) w = lm_.values.obstacle_gain;
+          else if (n.lm == LmBinding::kWander) w = lm_.values.wander_gain;
+        }
+        sum += v * w;
       }
       return sum;
     }
     case BehaviorKind::kSubFsa: return runFsa(b.sub_fsa);
+    case BehaviorKind::kQLearn: return runQLearn(b.qlearn);
+    case BehaviorKind::kCbr: return runCbr(bi);
+    case BehaviorKind::kResetWorld: episode_done_ = true; return Vec2();  // MissionLab restarts the robots here
     case BehaviorKind::kHalt: {
       if (!halted_) {
         halted_ = true;
@@ -314,22 +336,39 @@ Vec2 Executor::runSchema(SchemaNode& n) {
   bool fresh = n.fresh;
   n.fresh = false;
   switch (n.kind) {
-    case SchemaKind::kMoveToGoal: return prim::moveTo(true, worldToEgo(n.goal, pos, heading));
+    case SchemaKind::kMoveToGoal: {
+      Vec2 goal = worldToEgo(n.goal, pos, heading);
+      if (program_.uses_lm) lm_.noteGoalDistance(norm(goal));  // MOVE_TO feeds the LM history
+      return prim::moveTo(true, goal);
+    }
     case SchemaKind::kMoveToGoalRadius: return prim::moveToGoal(worldToEgo(n.goal, pos, heading), n.a);
     case SchemaKind::kMoveToObject: {
       int c = prim::closestObject(fr.objects, fr.num_objects, n.range, n.classes, n.remove_these);
+      Vec2 goal = c < 0 ? Vec2() : prim::objectLocation(fr.objects[c]);
+      if (program_.uses_lm) lm_.noteGoalDistance(norm(goal));
       if (c < 0) return Vec2();
-      return prim::moveTo(true, prim::objectLocation(fr.objects[c]));
+      return prim::moveTo(true, goal);
     }
-    case SchemaKind::kAvoidObstacles: return prim::avoidObstacles(n.a, n.b, fr.obstacles, fr.num_obstacles, n.range);
+    case SchemaKind::kAvoidObstacles: {
+      double sphere = n.lm == LmBinding::kObstacle && lm_.started ? lm_.values.sphere : n.a;
+      if (program_.uses_lm)  // AVOID_OBSTACLES counts the obstacles it is repelled by
+        lm_.noteAffectingObstacles(lmAffectingObstacles(sphere, n.b, fr.obstacles, fr.num_obstacles, n.range));
+      return prim::avoidObstacles(sphere, n.b, fr.obstacles, fr.num_obstacles, n.range);
+    }
     case SchemaKind::kSwirlObstacles: return prim::swirlObstacles(n.a, n.b, fr.obstacles, fr.num_obstacles, n.range);
     case SchemaKind::kAvoidObjects:
       return prim::avoidObjects(n.a, n.b, fr.objects, fr.num_objects, n.range, n.classes, n.remove_these);
     case SchemaKind::kNoise:
       if (fresh) n.noise.reset();
-      return prim::noise(n.noise, n.persistence, heading, rng_);
+      return prim::noise(n.noise, n.lm == LmBinding::kWander && lm_.started ? lm_.values.persistence : n.persistence,
+                         heading, rng_);
     case SchemaKind::kMoveToFreeSpace: return prim::moveToFreeSpace(n.a, fr.obstacles, fr.num_obstacles, n.range);
     case SchemaKind::kMoveAhead: return prim::moveAhead(heading, n.a);
+    case SchemaKind::kBiasVector: {
+      // HeadRelUnitV: the unit vector at atan2(YComp, XComp) in the frame whose x axis points to the goal.
+      Vec2 to_goal = n.goal - pos;
+      return rotateDeg(Vec2(1.0, 0.0), atan2Deg(to_goal.y, to_goal.x) + atan2Deg(n.b, n.a) - heading);
+    }
     case SchemaKind::kAvoidPast:
       if (!past_.cells) return Vec2();
       return prim::avoidPast(past_, n.persistence, n.mark, fr.pose);
@@ -367,6 +406,113 @@ bool Executor::evalTrigger(int ti) {
     }
   }
   return false;
+}
+
+// ---- CBR (cbr.hpp, docs/runtime.md "CBR") ---------------------------------------------------------
+
+// CBRAgent(CBRGetCase(goal), COOP): the COOP's DATABASE nodes read what CBRGetCase posted on the previous
+// cycle (MissionLab runs them in parallel; all 0 before the first case), then the controller runs.
+Vec2 Executor::runCbr(int bi) {
+  const Behavior& b = program_.behaviors[static_cast<std::size_t>(bi)];
+  const SensorFrame& fr = *frame_;
+  const double* o = cbr_board_;
+  Vec2 sum;
+  for (int i = 0; i < b.num_schemas; ++i) {
+    SchemaNode& n = program_.schemas[static_cast<std::size_t>(b.first_schema + i)];
+    double w = n.weight;
+    switch (n.cbr) {
+      case CbrBinding::kNone: break;
+      case CbrBinding::kGoal: w = o[kCbrMoveToGoalGain]; break;
+      case CbrBinding::kObstacle: w = o[kCbrObstacleGain]; n.a = o[kCbrObstacleSphere]; break;
+      case CbrBinding::kSphere: n.a = o[kCbrObstacleSphere]; break;
+      case CbrBinding::kNoise: w = o[kCbrNoiseGain]; n.persistence = static_cast<int>(o[kCbrNoisePersistence]); break;
+      case CbrBinding::kBias: w = o[kCbrBiasGain]; n.a = o[kCbrBiasX]; n.b = o[kCbrBiasY]; break;
+    }
+    sum += runSchema(n) * w;  // every member runs, weight 0 or not
+  }
+  Vec2 pos(fr.pose.x, fr.pose.y);
+  cbr_.step(pos, worldToEgo(b.cbr_goal, pos, fr.pose.heading_deg), fr.obstacles, fr.num_obstacles, b.cbr_range,
+            cbr_board_);
+  return sum;
+}
+
+// ---- QLEARN (ALGORITHMS.md §4, docs/runtime.md "QLEARN") ----------------------------------------
+
+void Executor::resetQLearn(int li) {
+  QLearnEntry& q = program_.qlearners[static_cast<std::size_t>(li)];
+  // The coordinator gains scope: a new episode of decisions (the table itself persists).
+  q.started = false;
+  q.action = -1;
+  q.prev_state = q.prev_action = -1;
+  q.prev_reward = 0.0;
+  q.last_bits = 0;
+  q.since_query = 0;
+  for (int k = 0; k < q.num_trigger_nodes; ++k) {
+    TriggerNode& t = program_.triggers[static_cast<std::size_t>(q.first_trigger_node + k)];
+    t.wait = prim::WaitState();
+    t.moved = prim::MovedDistanceState();
+    t.progress.reset();
+  }
+}
+
+Vec2 Executor::runQLearn(int li) {
+  QLearnEntry& q = program_.qlearners[static_cast<std::size_t>(li)];
+  const int actions = q.num_actions;
+  // Every trigger input runs each cycle; bit i is input i.
+  std::uint32_t bits = 0;
+  for (int t = 0; t < q.num_triggers; ++t)
+    if (evalTrigger(program_.qlearn_triggers[static_cast<std::size_t>(q.first_trigger + t)])) bits |= 1u << t;
+  int state = qState(q.action < 0 ? 0 : q.action, actions, bits);
+  const QReinforcer* rs = program_.reinforcers.data() + q.first_reinforcer;
+  // Queried on its first cycle, when the bitmask changes, when the running action is rewarded in this
+  // state, and after ActionTimeout cycles without a query.
+  bool query = !q.started || bits != q.last_bits || static_cast<double>(q.since_query) >= q.action_timeout ||
+               qReward(rs, q.num_reinforcers, state, q.action) != 0.0;
+  if (query) {
+    double* table = program_.q_values.data() + q.first_q;
+    if (q.prev_state >= 0) {
+      qWatkinsUpdate(table, actions, q.prev_state, q.prev_action, q.prev_reward, state, q.alpha, config_.q_gamma);
+      ++q.updates;
+    }
+    int a = qChoose(table + state * actions, actions, q.epsilon, rng_);
+    q.prev_state = state;
+    q.prev_action = a;
+    q.prev_reward = qReward(rs, q.num_reinforcers, state, a);
+    q.total_reward += q.prev_reward;
+    if (a != q.action) resetBehavior(program_.qlearn_actions[static_cast<std::size_t>(q.first_action + a)]);
+    q.action = a;
+    q.since_query = 0;
+    q.started = true;
+    ++q.queries;
+  }
+  q.last_bits = bits;
+  ++q.since_query;
+  return runBehavior(program_.qlearn_actions[static_cast<std::size_t>(q.first_action + q.action)]);
+}
+
+const double* Executor::qValues(int i) const {
+  return program_.q_values.data() + program_.qlearners[static_cast<std::size_t>(i)].first_q;
+}
+
+bool Executor::setQTable(int i, const double* values, int count, double alpha, double epsilon) {
+  if (i < 0 || i >= numQLearners() || !values) return false;
+  QLearnEntry& q = program_.qlearners[static_cast<std::size_t>(i)];
+  if (count != q.num_states * q.num_actions) return false;
+  if (!isFinite(alpha) || alpha < 0.0 || alpha > 1.0 || !isFinite(epsilon) || epsilon < 0.0 || epsilon > 1.0)
+    return false;
+  for (int k = 0; k < count; ++k)
+    if (!isFinite(values[k])) return false;
+  for (int k = 0; k < count; ++k) program_.q_values[static_cast<std::size_t>(q.first_q + k)] = values[k];
+  q.alpha = alpha;
+  q.epsilon = epsilon;
+  return true;
+}
+
+void Executor::endRun() {
+  for (QLearnEntry& q : program_.qlearners) {
+    q.alpha *= q.alpha_decay;
+    q.epsilon *= q.epsilon_decay;
+  }
 }
 
 }  // namespace mforge::runtime

@@ -161,7 +161,7 @@ TEST(RuntimeEndToEnd, DemoCorpusLoadsOrNamesWhatIsMissing) {
   }
   std::printf("demos lowered %d, robots compiled %d, refused %d\n%s", lowered, compiled, refused, refusals.c_str());
   EXPECT_GE(lowered, 20);
-  EXPECT_GE(compiled, 24);  // all but sample_lm.cdl (GoTo_LM) as of issue 4
+  EXPECT_GE(compiled, 25);  // every robot, sample_lm.cdl's GoTo_LM included (learning momentum)
 }
 
 const char* kInlineMission = R"CDL(

@@ -272,7 +272,6 @@ TEST(RuntimeFsa, PickUpAndDropEvents) {
 TEST(RuntimeLoad, UnknownOrUnimplementedNamesAreErrorsNamingThem) {
   EXPECT_NE(compileError(missionWith(fsaOf({S("Start", "Spin")}, {}))).find("SPIN"), std::string::npos);
   EXPECT_NE(compileError(missionWith(fsaOf({S("Start", "GoTo_CBR")}, {}))).find("CBRGetCase"), std::string::npos);
-  EXPECT_NE(compileError(missionWith(fsaOf({S("Start", "GoTo_LM")}, {}))).find("learning-momentum"), std::string::npos);
   std::string e = compileError(missionWith(fsaOf({S("Start", "Dance")}, {})));
   EXPECT_NE(e.find("'Dance'"), std::string::npos) << e;
   EXPECT_NE(e.find("state 'Start'"), std::string::npos) << e;

@@ -26,6 +26,11 @@ Expected<void> RunOptions::validate() const {
   if (!std::isfinite(sensor_noise) || sensor_noise < 0.0) return bad("--sensor-noise must be a non-negative number");
   if (start && (!std::isfinite(start->x) || !std::isfinite(start->y))) return bad("--start must be finite");
   if (start_heading_deg && !std::isfinite(*start_heading_deg)) return bad("--start heading must be finite");
+  if (lm_max_persistence < 1 || lm_max_persistence > 1000000)
+    return bad(fmt::format("--lm-max-persistence must be in [1, 1e6], got {}", lm_max_persistence));
+  if (!std::isfinite(q_gamma) || q_gamma < 0.0 || q_gamma > 1.0)
+    return bad(fmt::format("--q-gamma must be in [0, 1], got {}", q_gamma));
+  if (!cbr.valid()) return bad("the CBR settings are not valid (regions in [1, 16], positive max speed, ...)");
   return {};
 }
 
@@ -77,7 +82,7 @@ std::optional<Vec2> currentGoal(const rt::Program& p, int fsa) {
       if (fsa < 0) return std::nullopt;
       continue;
     }
-    if (b.kind != rt::BehaviorKind::kCoop) return std::nullopt;
+    if (b.kind != rt::BehaviorKind::kCoop && b.kind != rt::BehaviorKind::kCbr) return std::nullopt;
     for (int i = 0; i < b.num_schemas; ++i) {
       const rt::SchemaNode& s = p.schemas[static_cast<std::size_t>(b.first_schema + i)];
       if (s.kind == rt::SchemaKind::kMoveToGoal || s.kind == rt::SchemaKind::kMoveToGoalRadius)
@@ -86,6 +91,51 @@ std::optional<Vec2> currentGoal(const rt::Program& p, int fsa) {
     return std::nullopt;
   }
   return std::nullopt;
+}
+
+// The learners of `ex` start from the saved tables of robot `robot` (QLEARN, docs/formats/qtable.md).
+Expected<void> loadQTables(rt::Executor& ex, const std::string& robot, const std::vector<QTable>& tables) {
+  for (const QTable& t : tables) {
+    if (t.robot != robot) continue;
+    if (t.learner < 0 || t.learner >= ex.numQLearners())
+      return Error{ErrorCode::kBadInput,
+                   fmt::format("Q-table for robot '{}' learner {}: the robot has {} QLEARN coordinator(s)", robot,
+                               t.learner, ex.numQLearners()), {}};
+    const rt::QLearnEntry& q = ex.qLearner(t.learner);
+    if (t.states != q.num_states || t.actions != q.num_actions)
+      return Error{ErrorCode::kBadInput,
+                   fmt::format("Q-table for robot '{}' learner {} is {}x{}; the mission's is {} states x {} actions",
+                               robot, t.learner, t.states, t.actions, q.num_states, q.num_actions), {}};
+    if (!ex.setQTable(t.learner, t.q.data(), static_cast<int>(t.q.size()), t.alpha, t.epsilon))
+      return Error{ErrorCode::kBadInput,
+                   fmt::format("Q-table for robot '{}' learner {}: values must be finite and alpha, epsilon in [0, 1]",
+                               robot, t.learner), {}};
+  }
+  return {};
+}
+
+void saveQTables(const rt::Executor& ex, const std::string& robot, double gamma, const std::vector<QTable>& in,
+                 std::vector<QTable>& out) {
+  const rt::Program& p = ex.program();
+  for (int i = 0; i < ex.numQLearners(); ++i) {
+    const rt::QLearnEntry& q = ex.qLearner(i);
+    QTable t;
+    t.robot = robot;
+    t.learner = i;
+    t.states = q.num_states;
+    t.actions = q.num_actions;
+    for (int k = 0; k < q.num_triggers; ++k) t.triggers.push_back(p.qlearn_trigger_names[static_cast<std::size_t>(q.first_trigger + k)]);
+    for (int k = 0; k < q.num_actions; ++k) t.assemblages.push_back(p.qlearn_action_names[static_cast<std::size_t>(q.first_action + k)]);
+    t.alpha = q.alpha;
+    t.epsilon = q.epsilon;
+    t.gamma = gamma;
+    t.runs = 1;
+    for (const QTable& prev : in)
+      if (prev.robot == robot && prev.learner == i) t.runs = prev.runs + 1;
+    const double* v = ex.qValues(i);
+    t.q.assign(v, v + static_cast<std::ptrdiff_t>(q.num_states) * q.num_actions);
+    out.push_back(std::move(t));
+  }
 }
 
 }  // namespace
@@ -116,7 +166,10 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
   for (std::size_t k = 0; k < robots.size(); ++k) {
     Robot& r = robots[k];
     rt::LoadError err;
-    if (!rt::compile(mission, static_cast<int>(k), r.program, err))
+    rt::CompileInputs inputs;
+    inputs.cbr_cases = opt.cbr_cases ? &*opt.cbr_cases : nullptr;
+    inputs.cbr = opt.cbr;
+    if (!rt::compile(mission, static_cast<int>(k), inputs, r.program, err))
       return Error{ErrorCode::kBadInput, err.message, SourceLocation{mission.robots[k].where.file,
                                                                      mission.robots[k].where.line,
                                                                      mission.robots[k].where.col}};
@@ -125,7 +178,12 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
     rt::ExecutorConfig cfg;
     cfg.seed = opt.seed + static_cast<std::uint64_t>(k) * 0x9e3779b97f4a7c15ull;
     cfg.max_sensor_age = std::max(1.0, 2.0 * opt.dt);
+    cfg.lm.strategy = opt.lm_strategy;
+    cfg.lm.max_persistence = opt.lm_max_persistence;
+    cfg.q_gamma = opt.q_gamma;
     if (!r.ex->init(r.program, cfg)) return Error{ErrorCode::kInternal, "executor rejected its configuration", {}};
+    if (opt.record_io) opt.record_io->robot(static_cast<int>(k), r.name, cfg);
+    if (auto q = loadQTables(*r.ex, r.name, opt.qtables_in); !q) return q.error();
     r.frame = std::make_unique<rt::SensorFrame>();
     r.pose = rt::Pose{base.x + static_cast<double>(k), base.y, heading0};
     r.last_state.assign(r.program.fsas.size(), -1);
@@ -197,6 +255,7 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
       }
 
       r.ex->step(f, cmd);
+      if (opt.record_io) opt.record_io->cycle(static_cast<int>(k), f, cmd, r.ex->completed());
       if (cmd.safe_stop) ++r.result.safe_stops;
 
       // State bookkeeping: visited (fsa, state) pairs, transitions, trajectory marks.
@@ -317,6 +376,8 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
       live.objects.push_back(r.carried);
     }
     sum.robots.push_back(std::move(r.result));
+    r.ex->endRun();  // per run: alpha *= alphaDecay, epsilon *= randomDecay
+    saveQTables(*r.ex, r.name, opt.q_gamma, opt.qtables_in, sum.qtables);
   }
   sum.final_world = std::move(live);
   if (log) log->footer(sum);

@@ -28,11 +28,14 @@ struct ExactValue {
 
 struct ExactOptions {
   enum class Method { kAuto, kDirect, kIterative };
-  // kAuto: UMFPACK up to max_direct_unknowns per part, Gauss–Seidel beyond (or if LU fails).
+  // kAuto: UMFPACK up to max_direct_unknowns per block (a strongly connected component of the
+  // graph), when its estimated cost is below Gauss–Seidel's; Gauss–Seidel otherwise or if LU fails.
+  // Beyond ~150k unknowns the symbolic analysis alone (METIS on millions of non-zeros) costs more
+  // than Gauss–Seidel on these systems.
   // kIterative: Gauss–Seidel only, warm-started from `initial` when given (|N|×|S|, rows of nodes
   // that have no estimate may be zero): what policy iteration uses between exact reports.
   Method method = Method::kAuto;
-  std::size_t max_direct_unknowns = 3'000'000;
+  std::size_t max_direct_unknowns = 150'000;
   double tolerance = 1e-11;   // relative change per sweep at which Gauss–Seidel stops
   bool full_vectors = true;   // also solve the pairs the start cannot reach
   const Eigen::MatrixXd* initial = nullptr;

@@ -67,8 +67,9 @@ struct ImproveOptions {
   int max_record_nodes = 5000;
   // ... and so are record controllers whose value from b0 involves more (node, state) pairs.
   std::size_t max_record_pairs = 500'000;
-  // Policy iteration evaluates whole value vectors: skip it above this many (node, state) pairs.
-  std::size_t max_improve_pairs = 1'000'000;
+  // Policy iteration evaluates whole value vectors: skip it above this many (node, state) pairs,
+  // and do not grow a graph past it.
+  std::size_t max_improve_pairs = 300'000;
   Expected<void> validate() const;
 };
 

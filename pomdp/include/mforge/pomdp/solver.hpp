@@ -44,7 +44,7 @@ struct SolverOptions {
   double precision = 1e-3;       // stop once upper − lower ≤ precision at b0
   double time_limit_s = 60.0;    // 0 = no limit
   std::int64_t max_backups = 0;  // lower-bound backups; 0 = no limit. Reproducible on any machine.
-  std::uint64_t seed = 0;        // reserved for randomised tie-breaking; the solver is deterministic
+  std::uint64_t seed = 0;        // seeds the exploration walk (explore_beliefs); same seed, same run
   double progress_interval_s = 0.25;
   // Trials stop at a belief once its gap is below max(precision, trial_gap_fraction·root gap)·γ^−depth.
   double trial_gap_fraction = 0.5;
@@ -53,6 +53,9 @@ struct SolverOptions {
   // Lower-bound sweeps over the stored beliefs: at most this many sweep backups per trial backup
   // (0 = pure HSVI trials).
   double sweep_ratio = 6.0;
+  // Perseus stages (Spaan & Vlassis 2005) over a fixed set of this many beliefs reached from b0 by
+  // random exploration share the sweep budget with the upper bound's points (0 = none).
+  int explore_beliefs = 2000;
 
   Expected<void> validate() const;
 };

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "mforge/runtime/learning_momentum.hpp"
 #include "mforge/runtime/program.hpp"
 #include "mforge/runtime/rng.hpp"
 #include "mforge/runtime/robot_io.hpp"
@@ -15,7 +16,12 @@ namespace mforge::runtime {
 struct ExecutorConfig {
   std::uint64_t seed = 1;          // the RNG seed (NOISE); same seed + same frames = same commands
   double max_sensor_age = 1.0;     // seconds: older samples (time - sample_time > this) are stale
-  bool valid() const { return isFinite(max_sensor_age) && max_sensor_age >= 0.0; }
+  LmConfig lm;                     // learning momentum (GoTo_LM): strategy, max wander persistence
+  double q_gamma = 0.8;            // QLEARN discount (MissionLab hard-codes 0.8)
+  bool valid() const {
+    return isFinite(max_sensor_age) && max_sensor_age >= 0.0 && lm.valid() && isFinite(q_gamma) && q_gamma >= 0.0 &&
+           q_gamma <= 1.0;
+  }
 };
 
 enum class LogKind : std::uint8_t { kSafeStop, kRecovered, kTransition, kHalt };
@@ -68,7 +74,7 @@ class Executor {
   // Reads a frame from `io` (a failed read is a missing pose), steps, writes the command.
   void runCycle(RobotIo& io, SensorFrame& scratch, Command& command);
 
-  // Every top-level FSA is in a terminal state (no rules), or the program halted.
+  // Every top-level FSA is in a terminal state (no rules), the program halted, or a ResetWorld ran.
   bool completed() const;
   bool halted() const { return halted_; }
   bool safeStopped() const { return safe_stop_ != SafeStopReason::kNone; }
@@ -82,11 +88,33 @@ class Executor {
   const Program& program() const { return program_; }
   const Log& log() const { return log_; }
 
+  // The CBR controller (meaningful when program().uses_cbr) and the outputs it last posted.
+  const CbrController& cbr() const { return cbr_; }
+  const double* cbrOutputs() const { return cbr_board_; }
+
+  // Learning momentum (meaningful when program().uses_lm).
+  const LmState& learningMomentum() const { return lm_; }
+
+  // QLEARN learners (program().qlearners), in compile order. The Q table of learner i is
+  // qValues(i)[state * actions + action] with the sizes in program().qlearners[i].
+  int numQLearners() const { return static_cast<int>(program_.qlearners.size()); }
+  const QLearnEntry& qLearner(int i) const { return program_.qlearners[static_cast<std::size_t>(i)]; }
+  const double* qValues(int i) const;
+  // Replaces learner i's table (states * actions finite values) and its current alpha and epsilon, as
+  // loaded from a saved Q-table. No allocation. False (nothing changed) on a size mismatch or a value
+  // that is not finite.
+  bool setQTable(int i, const double* values, int count, double alpha, double epsilon);
+  // The end of a mission run: alpha *= alphaDecay and epsilon *= randomDecay for every learner.
+  void endRun();
+
  private:
   SafeStopReason validate(const SensorFrame& f, int& bad_index) const;
   Vec2 runFsa(int fsa);
   Vec2 runBehavior(int behavior);
   Vec2 runSchema(SchemaNode& node);
+  Vec2 runQLearn(int learner);
+  Vec2 runCbr(int behavior);
+  void resetQLearn(int learner);
   bool evalTrigger(int node);
   void enterState(int fsa, int state);
   void resetBehavior(int behavior);
@@ -97,6 +125,11 @@ class Executor {
   Pcg32 rng_;
   std::vector<std::uint32_t> past_cells_;
   prim::PastGrid past_;
+  LmState lm_;
+  CbrController cbr_;
+  bool episode_done_ = false;           // a ResetWorld state ran (RESET_WORLD ends the episode)
+  double cbr_board_[kCbrOutputs] = {};  // MissionLab's blackboard keys GoTo_CBR reads
+  LmDeltaTable lm_table_;
   Log log_;
   std::uint64_t cycle_ = 0;
   bool have_time_ = false;

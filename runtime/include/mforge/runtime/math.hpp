@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <limits>
 
 namespace mforge::runtime {
 
@@ -158,6 +159,35 @@ inline Vec2 rotateDeg(Vec2 v, double deg) {
 // World point -> egocentric (x along the heading, y to its left): rotate(world - robot, -heading).
 inline Vec2 worldToEgo(Vec2 world, Vec2 robot, double heading_deg) {
   return rotateDeg(world - robot, -heading_deg);
+}
+
+// exp and the natural log by range reduction (ldexp / frexp, exact in IEEE) and fixed Taylor series,
+// so they round the same everywhere (CBR's selection weights and Gaussian draws; relative error < 1e-15).
+inline double expOwn(double x) {
+  constexpr double kLn2 = 0.69314718055994530942;
+  if (!(x > -745.0)) return 0.0;  // also NaN -> 0
+  if (x > 709.0) return HUGE_VAL;
+  double k = std::floor(x / kLn2 + 0.5);
+  double r = x - k * kLn2;  // |r| <= ~0.347
+  double p = 1.0;
+  for (int i = 22; i >= 1; --i) p = 1.0 + p * r / static_cast<double>(i);
+  return std::ldexp(p, static_cast<int>(k));
+}
+// log(x) for x > 0 (-inf for 0, NaN for negative or NaN).
+inline double logOwn(double x) {
+  constexpr double kLn2 = 0.69314718055994530942;
+  constexpr double kSqrtHalf = 0.70710678118654752440;
+  if (!(x >= 0.0)) return std::numeric_limits<double>::quiet_NaN();
+  if (x == 0.0) return -HUGE_VAL;
+  if (x > 1.7976931348623157e308) return x;
+  int e = 0;
+  double m = std::frexp(x, &e);  // x = m * 2^e, m in [0.5, 1)
+  if (m < kSqrtHalf) { m *= 2.0; --e; }
+  double t = (m - 1.0) / (m + 1.0);  // |t| < 0.172
+  double z = t * t;
+  double s = 0.0;
+  for (int i = 23; i >= 1; i -= 2) s = 1.0 / static_cast<double>(i) + s * z;
+  return static_cast<double>(e) * kLn2 + 2.0 * t * s;
 }
 
 }  // namespace mforge::runtime

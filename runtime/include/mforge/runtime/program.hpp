@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "mforge/runtime/cbr.hpp"
 #include "mforge/runtime/math.hpp"
 #include "mforge/runtime/mission.hpp"
 #include "mforge/runtime/primitives.hpp"
@@ -24,6 +25,27 @@ enum class SchemaKind : std::uint8_t {
   kMoveToFreeSpace,  // MOVE_TO_FREE_SPACE(a=horizon, DETECT_OBSTACLES(range))
   kMoveAhead,        // MOVE_AHEAD(a=heading)
   kAvoidPast,        // AVOID_PAST(persistence=h, mark=m) on the robot-global grid
+  kBiasVector,       // HeadRelUnitV(goal, a=XComp, b=YComp): unit vector at atan2(b, a) from the goal direction
+};
+
+// GoTo_LM's DATABASE_DOUBLE / DATABASE_INT inputs: the node's weight (and sphere or persistence) come
+// from the robot-global learning momentum (learning_momentum.hpp) instead of its CDL values.
+enum class LmBinding : std::uint8_t {
+  kNone,
+  kGoal,       // weight = LM goal gain
+  kObstacle,   // weight = LM obstacle gain, a (sphere) = LM sphere of influence
+  kWander,     // weight = LM wander gain, persistence = LM wander persistence
+};
+
+// GoTo_CBR's DATABASE_DOUBLE / DATABASE_INT inputs: the node's weight (and sphere, persistence or bias
+// direction) come from the CBR controller's outputs (cbr.hpp), as posted on the previous cycle.
+enum class CbrBinding : std::uint8_t {
+  kNone,
+  kGoal,       // weight = MoveToGoal_Gain
+  kObstacle,   // weight = Obstacle_Gain, a (sphere) = Obstacle_Sphere
+  kSphere,     // a (sphere) = Obstacle_Sphere; fixed weight (GoToOutdoor_CBR's extra AVOID_OBSTACLES)
+  kNoise,      // weight = Noise_Gain, persistence = Noise_Persistence
+  kBias,       // weight = Bias_Vector_Gain, a = Bias_Vector_X, b = Bias_Vector_Y
 };
 
 struct SchemaNode {
@@ -39,6 +61,10 @@ struct SchemaNode {
   // state
   bool fresh = true;
   prim::NoiseState noise;
+  // GoTo_LM: which learning-momentum value replaces the CDL's (once the LM routine has run).
+  LmBinding lm = LmBinding::kNone;
+  // GoTo_CBR: which CBR output replaces the CDL's.
+  CbrBinding cbr = CbrBinding::kNone;
 };
 
 enum class BehaviorKind : std::uint8_t {
@@ -48,6 +74,9 @@ enum class BehaviorKind : std::uint8_t {
   kTerminateMission,  // TERMINATE_MISSION
   kPickUp,            // PICKUP_OBJECT(closest selected object)
   kDrop,              // DROP_IN_BASKET(closest selected object)
+  kQLearn,            // QLEARN coordinator `qlearn` (Program::qlearners)
+  kCbr,               // CBRAgent(CBRGetCase(cbr_goal), COOP of the schemas bound to the CBR outputs)
+  kResetWorld,        // RESET_WORLD: outputs 0 and ends the episode (the robot counts as completed)
 };
 
 struct Behavior {
@@ -57,6 +86,41 @@ struct Behavior {
   int sub_fsa = -1;
   double range = 1.0;          // kPickUp / kDrop
   std::uint32_t classes = 0;
+  int qlearn = -1;             // kQLearn: index into Program::qlearners
+  Vec2 cbr_goal;               // kCbr: the world goal CBRGetCase measures against
+  double cbr_range = 1000.0;   // kCbr: sensor range of the obstacles it reads
+};
+
+// A QLEARN reinforcer {state, action, value}; -1000 (kQAny) matches any state / action.
+constexpr int kQAny = -1000;
+struct QReinforcer {
+  int state = kQAny;
+  int action = kQAny;
+  double value = 0.0;
+};
+
+// A QLEARN (RLstyle) coordinator (ALGORITHMS.md §4, docs/runtime.md "QLEARN"): state = current
+// assemblage + N_b * (trigger bitmask), actions = the society's assemblages. Its tables are ranges of
+// Program::qlearn_triggers, qlearn_actions, reinforcers and q_values, sized by compile().
+struct QLearnEntry {
+  int first_trigger = 0, num_triggers = 0;       // qlearn_triggers: the root trigger node of each input
+  int first_trigger_node = 0, num_trigger_nodes = 0;  // all their trigger nodes (reset on scope)
+  int first_action = 0, num_actions = 0;         // qlearn_actions: the behavior of each society member
+  int first_reinforcer = 0, num_reinforcers = 0; // reinforcers
+  int num_states = 0;                            // num_actions << num_triggers
+  int first_q = 0;                               // q_values[first_q + state * num_actions + action]
+  double action_timeout = 300.0;                 // cycles before the learner is queried again anyway
+  double alpha = 0.1, alpha_decay = 1.0;         // learning rate; per run alpha *= alpha_decay
+  double epsilon = 0.1, epsilon_decay = 1.0;     // `random`: exploration probability; per run *= randomDecay
+  // state
+  bool started = false;
+  int action = -1;                               // the running assemblage (action index)
+  int prev_state = -1, prev_action = -1;         // the last decision, updated at the next query
+  double prev_reward = 0.0;
+  std::uint32_t last_bits = 0;
+  std::int64_t since_query = 0;                  // cycles since the last query
+  std::uint64_t queries = 0, updates = 0;
+  double total_reward = 0.0;
 };
 
 enum class TriggerKind : std::uint8_t {
@@ -141,6 +205,17 @@ struct Program {
   bool uses_past_grid = false;
   double max_obstacle_range = 0.0; // the farthest DETECT_OBSTACLES range any node asks for
   double max_object_range = 0.0;
+  bool uses_lm = false;            // some node reads the learning-momentum values (GoTo_LM)
+  std::vector<QLearnEntry> qlearners;
+  std::vector<int> qlearn_triggers;        // root trigger nodes, per learner in input order
+  std::vector<std::string> qlearn_trigger_names;  // parallel: "Detect"
+  std::vector<int> qlearn_actions;         // behaviors, per learner in society order
+  std::vector<std::string> qlearn_action_names;   // parallel: "Wander"
+  std::vector<QReinforcer> reinforcers;
+  std::vector<double> q_values;            // all learners' Q tables; filled by Executor::init (U[1, 2))
+  bool uses_cbr = false;           // some state runs GoTo_CBR / GoToOutdoor_CBR
+  CbrConfig cbr;                   // the CBR controller's settings
+  std::vector<CbrCase> cbr_cases;  // its case library (plain data; casebase reads the files)
 };
 
 // Why a mission cannot be loaded: one line that names the offending state / trigger / primitive.
@@ -153,6 +228,14 @@ struct LoadError {
 // primitive the runtime does not implement (named), a parameter of the wrong type, an unknown object
 // class. Never throws.
 bool compile(const Mission& mission, int robot_index, Program& out, LoadError& error);
+
+// What compile() needs beyond the IR: the CBR case library and settings for GoTo_CBR /
+// GoToOutdoor_CBR (a mission with a CBR state and no library is a load error).
+struct CompileInputs {
+  const std::vector<CbrCase>* cbr_cases = nullptr;
+  CbrConfig cbr;
+};
+bool compile(const Mission& mission, int robot_index, const CompileInputs& inputs, Program& out, LoadError& error);
 
 // Object-class names (MISSIONLAB §9 / PRIMITIVES §2) -> class bits; false for an unknown name.
 bool classBitsForName(const std::string& name, std::uint32_t& bits);

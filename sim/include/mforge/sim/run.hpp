@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "mforge/runtime/executor.hpp"
+#include "mforge/runtime/learning_momentum.hpp"
 #include "mforge/runtime/mission.hpp"
 #include "mforge/sim/svg.hpp"
 #include "mforge/sim/world.hpp"
@@ -21,6 +23,32 @@
 namespace mforge::sim {
 
 class RunLogWriter;
+
+// Receives exactly what each robot's executor saw and answered, cycle by cycle (`mforge run
+// --record-io`, which writes them as line-protocol streams: docs/formats/line-protocol.md).
+class RunIoRecorder {
+ public:
+  virtual ~RunIoRecorder() = default;
+  // Once per robot, in order, before the first cycle: its name and executor configuration.
+  virtual void robot(int index, const std::string& name, const runtime::ExecutorConfig& config) = 0;
+  // After robot `index` stepped on `frame` and answered `command`; `completed` is Executor::completed().
+  virtual void cycle(int index, const runtime::SensorFrame& frame, const runtime::Command& command,
+                     bool completed) = 0;
+};
+
+// One QLEARN coordinator's learned table (docs/formats/qtable.md): Q[state][action], row-major, with
+// state = current assemblage + actions * (trigger bitmask). alpha and epsilon are the values the next
+// run starts from (already decayed); runs counts the mission runs that trained it.
+struct QTable {
+  std::string robot;               // robot name
+  int learner = 0;                 // the robot's QLEARN coordinators in compile order
+  int states = 0, actions = 0;
+  std::vector<std::string> triggers;   // trigger names, bit i = triggers[i]
+  std::vector<std::string> assemblages; // action names
+  double alpha = 0.1, epsilon = 0.1, gamma = 0.8;
+  std::int64_t runs = 0;
+  std::vector<double> q;           // states * actions
+};
 
 struct RunOptions {
   std::uint64_t seed = 1;          // executor RNG (NOISE) and sensor noise
@@ -31,6 +59,17 @@ struct RunOptions {
   double sensor_range = 1000.0;    // metres: obstacles/objects delivered to the runtime (each node applies its own range)
   double sensor_noise = 0.0;       // std-dev (m) of Gaussian noise on perceived obstacle/object centres
   std::string mission_path;        // metadata for the log header
+  RunIoRecorder* record_io = nullptr;  // --record-io: sees every robot's frames and commands
+  runtime::LmStrategy lm_strategy = runtime::LmStrategy::kBallooning;  // GoTo_LM (--lm-strategy)
+  int lm_max_persistence = 15;     // GoTo_LM's max wander persistence (--lm-max-persistence)
+  double q_gamma = 0.8;            // QLEARN discount (--q-gamma)
+  // QLEARN tables to start from (--qtable), matched by robot name and learner index; a learner with
+  // no table starts fresh (U[1, 2)). Sizes must match the mission's (kBadInput otherwise).
+  std::vector<QTable> qtables_in;
+  // GoTo_CBR / GoToOutdoor_CBR: the case library (--cases; casebase reads the file) and the CBR
+  // controller's settings. A mission with a CBR state and no library fails to load (kBadInput).
+  std::optional<std::vector<runtime::CbrCase>> cbr_cases;
+  runtime::CbrConfig cbr;
   // kUsage error naming the offending option, or success.
   Expected<void> validate() const;
 };
@@ -68,6 +107,7 @@ struct RunSummary {
   int states_total = 0;
   std::vector<RobotResult> robots;
   World final_world;               // the world after pick-ups and drops (for the picture)
+  std::vector<QTable> qtables;     // every QLEARN coordinator's table at the end of the run (decayed rates)
 };
 
 // Runs every robot of `mission` in `world`. Fails with kBadInput when a robot cannot be compiled by the

@@ -1,0 +1,421 @@
+// mforge casebase train | show | eval: learn a CBR case library from run logs, look at one, and
+// measure one with GoTo_CBR in the simulator (docs/casebase.md).
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "cli.hpp"
+#include "mforge/casebase/case_library.hpp"
+#include "mforge/casebase/train.hpp"
+#include "mforge/cdlgen/frontend.hpp"
+#include "mforge/sim/field.hpp"
+#include "mforge/sim/run.hpp"
+#include "mforge/sim/world.hpp"
+
+namespace mforge::cli {
+
+void registerCasebaseCommands(CLI::App& app, Dispatcher& dispatcher);
+
+namespace {
+
+namespace rt = mforge::runtime;
+using casebase::Case;
+using casebase::CaseLibrary;
+
+bool endsWith(const std::string& s, const char* ext) {
+  std::string e(ext);
+  return s.size() >= e.size() && s.compare(s.size() - e.size(), e.size(), e) == 0;
+}
+
+// The traversability vector a case presents to the selector (the runtime's formula and defaults).
+std::vector<double> caseTraversability(const Case& c) {
+  rt::CbrCase r = casebase::toRuntimeCases(CaseLibrary{true, {c}}).front();
+  rt::CbrConfig config;
+  double f[rt::kCbrMaxRegions];
+  rt::cbrTraversability(r.features.spatial, config.d_min, config.d_max, f);
+  return std::vector<double>(f, f + r.features.spatial.num_regions);
+}
+
+// ---- train -----------------------------------------------------------------------------------------
+
+struct TrainArgs {
+  std::vector<std::string> logs;
+  std::string output;
+  int max_cases = 10;
+  int regions = 4;
+  std::string from;
+  std::string forget = "activation";
+  bool json = false;
+};
+
+int runTrain(const TrainArgs& a) {
+  casebase::TrainOptions o;
+  o.max_cases = a.max_cases;
+  o.cbr.features.num_regions = a.regions;
+  if (a.forget == "activation") o.forget = casebase::ForgetPolicy::kActivation;
+  else if (a.forget == "usage") o.forget = casebase::ForgetPolicy::kUsage;
+  else return fail(Error{ErrorCode::kUsage, fmt::format("--forget expects activation or usage, got '{}'", a.forget), {}});
+  if (auto v = o.validate(); !v) return fail(v.error());
+  CaseLibrary start;
+  if (!a.from.empty()) {
+    auto lib = casebase::readCaseLibraryFile(a.from);
+    if (!lib) return fail(lib.error());
+    if (lib->numRegions() != 0 && lib->numRegions() != a.regions)
+      return fail(badInput(SourceLocation{a.from, 0, 0},
+                           fmt::format("the library has {} regions per case; --regions is {}", lib->numRegions(), a.regions)));
+    if (static_cast<int>(lib->cases.size()) > a.max_cases)
+      return fail(badInput(SourceLocation{a.from, 0, 0},
+                           fmt::format("the library has {} cases, more than --max-cases {}", lib->cases.size(), a.max_cases)));
+    start = std::move(*lib);
+  }
+  casebase::CaseTrainer trainer(o, start);
+  for (const std::string& log : a.logs)
+    if (auto t = trainer.trainLog(log); !t) return fail(t.error());
+  CaseLibrary lib = trainer.library();
+  std::string text;
+  if (endsWith(a.output, ".cases")) {
+    auto t = casebase::writeCasesText(lib);
+    if (!t) return fail(t.error());
+    text = *t;
+  } else {
+    text = casebase::writeCasesJson(lib);
+  }
+  std::vector<std::string> inputs = a.logs;
+  if (!a.from.empty()) inputs.push_back(a.from);
+  if (auto w = writeArtifact(a.output, text, inputs); !w) return fail(w.error());
+  const casebase::TrainStats& s = trainer.stats();
+  if (a.json) {
+    nlohmann::ordered_json j;
+    j["output"] = a.output;
+    j["logs"] = s.logs;
+    j["records"] = s.records;
+    j["records_with_goal"] = s.used;
+    j["episodes"] = s.episodes;
+    j["created"] = s.created;
+    j["forgotten"] = s.forgotten;
+    j["cases"] = lib.cases.size();
+    printJson(j);
+  } else {
+    std::fprintf(stderr, "%s: %zu case(s) from %lld record(s) of %lld log(s): %lld episode(s), %lld created, %lld forgotten\n",
+                 a.output.c_str(), lib.cases.size(), static_cast<long long>(s.records), static_cast<long long>(s.logs),
+                 static_cast<long long>(s.episodes), static_cast<long long>(s.created),
+                 static_cast<long long>(s.forgotten));
+  }
+  return kExitOk;
+}
+
+// ---- show ------------------------------------------------------------------------------------------
+
+struct ShowArgs {
+  std::string cases;
+  std::string svg;
+  bool json = false;
+};
+
+// One polar glyph per case: region j is a wedge centred on its direction (region 0, the goal, points
+// up; then counter-clockwise) whose radius is F_j; the dashed circle is F = 1.
+std::string libraryGlyphs(const CaseLibrary& lib) {
+  constexpr double kCell = 170.0, kRadius = 60.0, kPi = 3.14159265358979323846;
+  std::size_t n = lib.cases.size();
+  std::size_t cols = n < 5 ? (n == 0 ? 1 : n) : 5;
+  std::size_t rows = (n + cols - 1) / cols;
+  double width = std::fmax(480.0, kCell * static_cast<double>(cols)), height = kCell * static_cast<double>(rows == 0 ? 1 : rows) + 30.0;
+  std::string s = fmt::format(
+      "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\" "
+      "font-family=\"sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+      "<text x=\"8\" y=\"18\" font-size=\"13\">traversability F per region (goal up, counter-clockwise); "
+      "dashed: F = 1</text>\n",
+      width, height);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Case& c = lib.cases[i];
+    std::vector<double> f = caseTraversability(c);
+    double cx = kCell * (static_cast<double>(i % cols) + 0.5), cy = 30.0 + kCell * (static_cast<double>(i / cols) + 0.45);
+    s += fmt::format("<g><circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"{}\" fill=\"none\" stroke=\"#999\" stroke-dasharray=\"4 3\"/>\n",
+                     cx, cy, kRadius);
+    double width_deg = 360.0 / static_cast<double>(f.size());
+    for (std::size_t j = 0; j < f.size(); ++j) {
+      double r = kRadius * std::fmax(0.0, std::fmin(1.0, f[j]));
+      double mid = 90.0 + width_deg * static_cast<double>(j);
+      double a0 = (mid - width_deg / 2.0) * kPi / 180.0, a1 = (mid + width_deg / 2.0) * kPi / 180.0;
+      // Screen y grows downward: a counter-clockwise angle subtracts its sine.
+      double x0 = cx + r * std::cos(a0), y0 = cy - r * std::sin(a0), x1 = cx + r * std::cos(a1), y1 = cy - r * std::sin(a1);
+      int green = static_cast<int>(std::lround(80.0 + 140.0 * std::fmax(0.0, std::fmin(1.0, f[j]))));
+      if (f.size() == 1) {  // one region is the whole circle (an arc cannot end where it starts)
+        s += fmt::format("<circle cx=\"{:.2f}\" cy=\"{:.2f}\" r=\"{:.2f}\" fill=\"rgb(60,{},90)\" fill-opacity=\"0.8\" "
+                         "stroke=\"#333\" stroke-width=\"0.5\"/>\n",
+                         cx, cy, r, green);
+        continue;
+      }
+      s += fmt::format("<path d=\"M {:.2f} {:.2f} L {:.2f} {:.2f} A {:.2f} {:.2f} 0 {} 0 {:.2f} {:.2f} Z\" "
+                       "fill=\"rgb(60,{},90)\" fill-opacity=\"0.8\" stroke=\"#333\" stroke-width=\"0.5\"/>\n",
+                       cx, cy, x0, y0, r, r, width_deg > 180.0 ? 1 : 0, x1, y1, green);
+    }
+    s += fmt::format("<line x1=\"{0:.2f}\" y1=\"{1:.2f}\" x2=\"{0:.2f}\" y2=\"{2:.2f}\" stroke=\"#c00\" stroke-width=\"1.5\"/>\n",
+                     cx, cy - kRadius - 6.0, cy - kRadius + 6.0);
+    s += fmt::format("<text x=\"{:.2f}\" y=\"{:.2f}\" text-anchor=\"middle\">case {} · D {:.1f} · success {:.2f}</text></g>\n",
+                     cx, cy + kRadius + 20.0, c.id, c.goal_distance.value, c.success);
+  }
+  s += "</svg>\n";
+  return s;
+}
+
+std::string joinF(const std::vector<double>& f) {
+  std::string s;
+  for (std::size_t j = 0; j < f.size(); ++j) s += fmt::format("{}{:.2f}", j ? " " : "", f[j]);
+  return s;
+}
+
+int runShow(const ShowArgs& a) {
+  auto lib = casebase::readCaseLibraryFile(a.cases);
+  if (!lib) return fail(lib.error());
+  if (!a.svg.empty())
+    if (auto w = writeArtifact(a.svg, libraryGlyphs(*lib), {a.cases}); !w) return fail(w.error());
+  auto out = [&](const Case& c, int k) { return c.outputs[static_cast<std::size_t>(k)].value; };
+  if (a.json) {
+    nlohmann::ordered_json j;
+    j["cases_file"] = a.cases;
+    j["regions"] = lib->numRegions();
+    nlohmann::ordered_json list = nlohmann::ordered_json::array();
+    for (const Case& c : lib->cases) {
+      nlohmann::ordered_json e;
+      e["id"] = c.id;
+      e["name"] = c.name;
+      e["goal_distance"] = c.goal_distance.value;
+      e["traversability"] = caseTraversability(c);
+      e["short_term"] = c.short_term.value;
+      e["long_term"] = c.long_term.value;
+      e["case_time"] = c.case_time.value;
+      nlohmann::ordered_json outs;
+      for (int k = 0; k < rt::kCbrOutputs; ++k) outs[rt::cbrOutputSpec(k).name] = out(c, k);
+      e["outputs"] = outs;
+      e["success"] = c.success;
+      e["uses"] = c.uses;
+      e["activation"] = c.activation;
+      list.push_back(e);
+    }
+    j["cases"] = list;
+    if (!a.svg.empty()) j["svg"] = a.svg;
+    printJson(j);
+    return kExitOk;
+  }
+  std::printf("%s: %zu case(s), %d region(s)\n", a.cases.c_str(), lib->cases.size(), lib->numRegions());
+  std::printf("%5s %-14s %7s %-24s %5s %5s %4s | %5s %5s %4s %5s %6s | %7s %6s %7s\n", "id", "name", "D", "F (goal first)",
+              "ST", "LT", "time", "goal", "noise", "pers", "obst", "sphere", "success", "uses", "activ");
+  for (const Case& c : lib->cases)
+    std::printf("%5d %-14s %7.2f %-24s %5.2f %5.2f %4.0f | %5.2f %5.2f %4.0f %5.2f %6.2f | %7.3f %6lld %7.3f\n", c.id,
+                c.name.c_str(), c.goal_distance.value, joinF(caseTraversability(c)).c_str(), c.short_term.value,
+                c.long_term.value, c.case_time.value, out(c, rt::kCbrMoveToGoalGain), out(c, rt::kCbrNoiseGain),
+                out(c, rt::kCbrNoisePersistence), out(c, rt::kCbrObstacleGain), out(c, rt::kCbrObstacleSphere),
+                c.success, static_cast<long long>(c.uses), c.activation);
+  return kExitOk;
+}
+
+// ---- eval ------------------------------------------------------------------------------------------
+
+struct EvalArgs {
+  std::string cases;
+  std::string world;
+  double density = -1.0;
+  std::string size = "100x100";
+  int runs = 10;
+  std::uint64_t seed = 1;
+  std::int64_t max_steps = 3000;
+  bool json = false;
+};
+
+// GoTo_CBR from the world's start to `goal`, then stop (the shape of bench/missions/goto.cdl).
+std::string evalMission(sim::Vec2 goal) {
+  std::string g = fmt::format("{}, {}", goal.x, goal.y);
+  return fmt::format(R"(bindArch AuRA.urban;
+instBP<1,1> |The Wheels Binding Point| $BP from movement(
+  v<0,0> = ,
+  bound_to = base:DRIVE(
+        v<1,1> = FSA(
+            society[Start]<1,1>|Start| = [ Stop]<1,1>,
+            society[Go]<1,1>|Go| = [ %Goal_Location = {{{0}}}, %avoid_obstacle_safety_margin = {{0.5}}, GoTo_CBR]<1,1>,
+            society[Done]<1,1>|Done| = [ Stop]<1,1>,
+            rules[Start]<1,1>|Start| = if [ Immediate]<1,1>|T0| goto Go,
+            rules[Go]<1,1>|Go| = if [ %Goal_Tolerance = {{1.0}}, %Goal_Location = {{{0}}}, AtGoal]<1,1>|T1| goto Done
+        )<1,1>|The State Machine|,
+        max_vel = {{0.5}},
+        base_vel = {{0.2}},
+        cautious_vel = {{0.05}},
+        cautious_mode = {{false}})<1,1>|The Wheel Actuator|
+);
+instBP<1,1> $R from vehicle(
+  bound_to = evalRobot:DEFAULT_ROBOT(
+evalRobot:[
+          $BP]
+)<1,1>|Individual Robot|
+);
+NoName:[
+[
+    $R]<1,1>|Group of Robots|
+]<1,1>
+)",
+                     g);
+}
+
+Expected<sim::Vec2> worldGoal(const sim::World& w, const std::string& path) {
+  for (const sim::Place& p : w.places) {
+    std::string l = p.label();
+    for (char& ch : l) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    if (l == "goal") return p.position;
+  }
+  return badInput(SourceLocation{path, 0, 0}, "the world has no place named Goal (PP Goal x y), which eval drives to");
+}
+
+Expected<std::pair<double, double>> parseSize(const std::string& text) {
+  auto x = text.find('x');
+  auto bad = [&] { return Error{ErrorCode::kUsage, fmt::format("--size expects WxH in metres, got '{}'", text), {}}; };
+  if (x == std::string::npos) return bad();
+  char* end = nullptr;
+  std::string ws = text.substr(0, x), hs = text.substr(x + 1);
+  double w = std::strtod(ws.c_str(), &end);
+  if (ws.empty() || *end) return bad();
+  double h = std::strtod(hs.c_str(), &end);
+  if (hs.empty() || *end || !(w >= 10.0 && w <= 10000.0) || !(h >= 10.0 && h <= 10000.0)) return bad();
+  return std::make_pair(w, h);
+}
+
+int runEval(const EvalArgs& a) {
+  bool field = a.density >= 0.0;
+  if (field == !a.world.empty())
+    return fail(Error{ErrorCode::kUsage, "give either --world W.ovl or --density D (a generated field)", {}});
+  if (a.runs < 1 || a.runs > 100000) return fail(Error{ErrorCode::kUsage, "--runs must lie in [1, 100000]", {}});
+  auto lib = casebase::readCaseLibraryFile(a.cases);
+  if (!lib) return fail(lib.error());
+  sim::RunOptions base;
+  base.max_steps = a.max_steps;
+  base.mission_path = "<casebase eval>";
+  if (lib->numRegions() != 0) base.cbr.features.num_regions = lib->numRegions();
+  base.cbr_cases = casebase::toRuntimeCases(*lib);
+  if (auto v = base.validate(); !v) return fail(v.error());
+
+  sim::World fixed;
+  sim::FieldOptions fo;
+  if (field) {
+    auto size = parseSize(a.size);
+    if (!size) return fail(size.error());
+    fo.density = a.density;
+    fo.width = size->first;
+    fo.height = size->second;
+    fo.start = sim::Vec2{5.0, fo.height / 2.0};
+    fo.goal = sim::Vec2{fo.width - 5.0, fo.height / 2.0};
+    if (auto v = fo.validate(); !v) return fail(v.error());
+  } else {
+    auto w = sim::readOvlFile(a.world);
+    if (!w) return fail(w.error());
+    fixed = std::move(*w);
+  }
+  cdl::LibraryOptions libs;
+  if (const char* env = std::getenv("MFORGE_CDL_LIB"); env && *env) libs.dirs.push_back(env);
+
+  struct RunRow {
+    std::uint64_t seed;
+    bool completed;
+    std::int64_t steps;
+    double distance;
+  };
+  std::vector<RunRow> rows;
+  for (int i = 0; i < a.runs; ++i) {
+    std::uint64_t seed = a.seed + static_cast<std::uint64_t>(i);
+    sim::World generated;
+    if (field) {
+      fo.seed = seed;
+      auto w = sim::generateField(fo);
+      if (!w) return fail(w.error());
+      generated = std::move(*w);
+    }
+    const sim::World& world = field ? generated : fixed;
+    auto goal = worldGoal(world, field ? std::string("<generated field>") : a.world);
+    if (!goal) return fail(goal.error());
+    auto mission = cdl::loadMissionText(evalMission(*goal), "<casebase eval mission>", libs);
+    if (!mission) return fail(mission.error());
+    sim::RunOptions o = base;
+    o.seed = seed;
+    auto run = sim::runMission(mission->mission, world, o);
+    if (!run) return fail(run.error());
+    rows.push_back(RunRow{seed, run->completed, run->steps, run->distance});
+  }
+  int solved = 0;
+  double steps = 0.0, distance = 0.0;
+  for (const RunRow& r : rows)
+    if (r.completed) {
+      ++solved;
+      steps += static_cast<double>(r.steps);
+      distance += r.distance;
+    }
+  if (a.json) {
+    nlohmann::ordered_json j;
+    j["cases_file"] = a.cases;
+    if (field) {
+      j["density"] = a.density;
+      j["size"] = a.size;
+    } else {
+      j["world"] = a.world;
+    }
+    j["runs"] = a.runs;
+    j["seed"] = a.seed;
+    j["solved"] = solved;
+    j["mean_steps"] = solved ? nlohmann::ordered_json(steps / solved) : nlohmann::ordered_json(nullptr);
+    j["mean_distance"] = solved ? nlohmann::ordered_json(distance / solved) : nlohmann::ordered_json(nullptr);
+    nlohmann::ordered_json list = nlohmann::ordered_json::array();
+    for (const RunRow& r : rows)
+      list.push_back({{"seed", r.seed}, {"completed", r.completed}, {"steps", r.steps}, {"distance", r.distance}});
+    j["per_run"] = list;
+    printJson(j);
+  } else {
+    std::printf("%s: solved %d of %d run(s)", a.cases.c_str(), solved, a.runs);
+    if (solved) std::printf(", mean steps %.1f, mean distance %.2f m (over the solved runs)", steps / solved, distance / solved);
+    std::printf("\n");
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void registerCasebaseCommands(CLI::App& app, Dispatcher& dispatcher) {
+  auto* cb = app.add_subcommand("casebase", "CBR case libraries: learn one from run logs, show one, evaluate one");
+  cb->require_subcommand(1);
+
+  auto t = std::make_shared<TrainArgs>();
+  auto* train = cb->add_subcommand("train", "Learn a case library from run logs (mforge run --log L --log-obstacles)");
+  train->add_option("LOG", t->logs, "Run logs (JSON Lines, docs/formats/runlog.md), read in order")->required();
+  train->add_option("-o,--output", t->output, "Case library to write (.json, or MissionLab .cases)")->required();
+  train->add_option("--max-cases", t->max_cases, "Library cap; a full library forgets a case")->capture_default_str();
+  train->add_option("--regions", t->regions, "Angular regions of the features (MissionLab: 4)")->capture_default_str();
+  train->add_option("--from", t->from, "Start from this library (.cases or .json) instead of an empty one");
+  train->add_option("--forget", t->forget, "What a full library forgets: activation (spreading activation) or usage")
+      ->capture_default_str();
+  train->add_flag("--json", t->json, "Print a JSON summary on stdout");
+  dispatcher.bind(train, [t] { return runTrain(*t); });
+
+  auto s = std::make_shared<ShowArgs>();
+  auto* show = cb->add_subcommand("show", "Print a case library as a table; --svg draws each case's traversability");
+  show->add_option("CASES", s->cases, "Case library (.cases or .json)")->required();
+  show->add_option("--svg", s->svg, "Write a polar glyph of each case's traversability vector");
+  show->add_flag("--json", s->json, "Print the table as JSON");
+  dispatcher.bind(show, [s] { return runShow(*s); });
+
+  auto e = std::make_shared<EvalArgs>();
+  auto* eval = cb->add_subcommand("eval", "Run GoTo_CBR with a case library: solved runs, mean steps and distance");
+  eval->add_option("CASES", e->cases, "Case library (.cases or .json)")->required();
+  eval->add_option("--world", e->world, "World .ovl with a start place and a PP Goal");
+  eval->add_option("--density", e->density, "Instead of --world: generated fields of this density (one per run)");
+  eval->add_option("--size", e->size, "Generated field size WxH (m); start (5, H/2), goal (W-5, H/2)")->capture_default_str();
+  eval->add_option("--runs", e->runs, "Runs (seeds SEED, SEED+1, ...; a new field per run with --density)")
+      ->capture_default_str();
+  eval->add_option("--seed", e->seed, "First seed")->capture_default_str();
+  eval->add_option("--max-steps", e->max_steps, "Cycles before a run counts as unsolved")
+      ->capture_default_str()->check(CLI::Range(std::int64_t{1}, std::int64_t{100'000'000}));
+  eval->add_flag("--json", e->json, "Print a JSON summary on stdout");
+  dispatcher.bind(eval, [e] { return runEval(*e); });
+}
+
+}  // namespace mforge::cli

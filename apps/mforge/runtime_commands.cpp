@@ -1,0 +1,107 @@
+// mforge runtime emit: one robot of a CDL mission as a self-contained C++17 project that builds into a
+// program speaking the line protocol (docs/emit.md, docs/formats/line-protocol.md).
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+
+#include "cli.hpp"
+#include "mforge/cdlgen/frontend.hpp"
+#include "mforge/emit/emit.hpp"
+#include "mforge/runtime/program.hpp"
+
+namespace mforge::cli {
+namespace {
+
+struct EmitArgs {
+  std::string mission;
+  std::string out;
+  std::string robot;
+  std::vector<std::string> libs;
+  bool json = false;
+};
+
+int runEmit(const EmitArgs& a) {
+  cdl::LibraryOptions libs;
+  libs.dirs = a.libs;
+  if (libs.dirs.empty())
+    if (const char* env = std::getenv("MFORGE_CDL_LIB"); env && *env) libs.dirs.push_back(env);
+  auto loaded = cdl::loadMissionFile(a.mission, libs);
+  if (!loaded) return fail(loaded.error());
+  for (const cdl::Warning& w : loaded->warnings)
+    if (w.where.file == a.mission) std::fprintf(stderr, "%s\n", w.str().c_str());
+  const runtime::Mission& mission = loaded->mission;
+  if (mission.robots.empty()) return fail(badInput({a.mission, 0, 0}, "the mission has no robot to emit"));
+
+  // The robot: by the name `mforge run` uses for it, or the first of the mission's robot list.
+  int index = 0;
+  if (!a.robot.empty()) {
+    index = -1;
+    std::string names;
+    for (int k = 0; k < static_cast<int>(mission.robots.size()); ++k) {
+      std::string name = emit::robotName(mission, k);
+      if (name == a.robot && index < 0) index = k;
+      names += (k ? ", " : "") + name;
+    }
+    if (index < 0)
+      return fail(badInput({a.mission, mission.where.line, mission.where.col},
+                           fmt::format("the mission has no robot '{}' (robots: {})", a.robot, names)));
+  }
+  const runtime::Robot& robot = mission.robots[static_cast<std::size_t>(index)];
+  runtime::Program program;
+  runtime::LoadError err;
+  if (!runtime::compile(mission, index, program, err))
+    return fail(badInput({robot.where.file, robot.where.line, robot.where.col}, err.message));
+
+  // The table writer (emit/src/tables.cpp) does not list the learning fields yet: refuse rather than
+  // emit a program that would silently run without them. Remove a line here once its fields are listed.
+  const char* missing = program.uses_lm            ? "learning momentum (GoTo_LM)"
+                        : !program.qlearners.empty() ? "QLEARN"
+                        : program.uses_cbr           ? "CBR (GoTo_CBR)"
+                                                     : nullptr;
+  if (missing)
+    return fail(badInput({robot.where.file, robot.where.line, robot.where.col},
+                         fmt::format("runtime emit cannot carry {} to the robot yet", missing)));
+
+  emit::EmitInfo info;
+  info.mission_path = a.mission;
+  info.robot_name = emit::robotName(mission, index);
+  auto written = emit::writeProject(a.out, emit::emitProject(program, info));
+  if (!written) return fail(written.error());
+
+  if (a.json) {
+    nlohmann::ordered_json j;
+    j["mission"] = a.mission;
+    j["dir"] = a.out;
+    j["robot"] = info.robot_name;
+    j["states"] = program.states.size();
+    j["files"] = *written;
+    printJson(j);
+  } else {
+    std::fprintf(stderr, "wrote %s: robot %s (%zu state(s)), %zu file(s); build with: make -C %s\n", a.out.c_str(),
+                 info.robot_name.c_str(), program.states.size(), written->size(), a.out.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void registerRuntimeCommands(CLI::App& app, Dispatcher& dispatcher) {
+  auto* tool = app.add_subcommand("runtime", "The robot runtime: emit a mission as a dependency-free C++17 program");
+  tool->require_subcommand(1);
+  auto a = std::make_shared<EmitArgs>();
+  auto* c = tool->add_subcommand(
+      "emit", "Write one robot of a mission as a self-contained C++17 project (make -C DIR builds DIR/mission)");
+  c->add_option("MISSION", a->mission, "Mission .cdl")->required();
+  c->add_option("-o,--out", a->out, "Output directory (created if needed)")->required();
+  c->add_option("--robot", a->robot, "Robot to emit, by name (default: the first robot of the mission)");
+  c->add_option("--lib", a->libs,
+                "Directory of CDL libraries replacing the built-in library; repeatable. Default: $MFORGE_CDL_LIB if set.");
+  c->add_flag("--json", a->json, "Print a JSON summary (dir, robot, files) on stdout");
+  dispatcher.bind(c, [a] { return runEmit(*a); });
+}
+
+}  // namespace mforge::cli

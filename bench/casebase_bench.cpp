@@ -1,0 +1,202 @@
+// casebase_bench: throughput of `mforge casebase train`'s loop (docs/benchmarks/casebase.md).
+//
+//   casebase_bench [--records 1000000] [--density 0.15] [--sensor-range 10] [--path FILE] [--reuse] [--keep]
+//
+// Writes a run log with sim::RunLogWriter in the shape `mforge run --log L --log-obstacles` writes: one
+// robot crossing a generated 100 x 100 m field (sim::generateField) back and forth at 0.1 m per cycle
+// toward the far side, with the obstacles within --sensor-range delivered egocentric, nearest first;
+// --sensor-range 0 writes no obstacles. Then it streams the log three times and reports CPU and wall
+// time per pass and records per CPU second (the per-core rate):
+//   read      RunLogReader::next only, touching each record (the reader's own cost);
+//   features  read + the runtime's feature extraction (runtime::CbrSituation::update);
+//   train     CaseTrainer::trainLog: read + features + matching + learning (what casebase train runs).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "mforge/casebase/train.hpp"
+#include "mforge/runtime/cbr.hpp"
+#include "mforge/sim/field.hpp"
+#include "mforge/sim/run.hpp"
+#include "mforge/sim/run_log.hpp"
+#include "mforge/sim/run_log_reader.hpp"
+
+namespace {
+
+using namespace mforge;
+
+struct Options {
+  long records = 1'000'000;
+  double density = 0.15;
+  double sensor_range = 10.0;
+  std::string path = "/tmp/mforge_casebase_bench.jsonl";
+  bool reuse = false;
+  bool keep = false;
+};
+
+int generate(const Options& o) {
+  sim::FieldOptions fo;
+  fo.density = o.density;
+  fo.width = fo.height = 100.0;
+  fo.seed = 11;
+  fo.start = sim::Vec2{5.0, 50.0};
+  fo.goal = sim::Vec2{95.0, 50.0};
+  auto world = sim::generateField(fo);
+  if (!world) {
+    std::fprintf(stderr, "%s\n", world.error().str().c_str());
+    return 3;
+  }
+  std::ofstream out(o.path, std::ios::binary);
+  sim::RunLogWriter w(out, true);
+  sim::RunLogHeader h;
+  h.mission = "bench/missions/goto_cbr.cdl";
+  h.world = "field.ovl";
+  h.max_steps = o.records;
+  h.sensor_range = o.sensor_range;
+  sim::RunLogHeader::RobotInfo r;
+  r.name = "fieldRobot";
+  r.start = sim::Vec2{5.0, 50.0};
+  r.max_vel = 0.5;
+  r.fsas = {"FSA"};
+  r.states_total = 3;
+  h.robots.push_back(r);
+  w.header(h);
+  sim::RunLogStep s;
+  s.fsas = {{"FSA", "Go", "GoTo_CBR"}};
+  std::vector<std::pair<double, std::pair<sim::Vec2, double>>> seen;
+  for (long i = 0; i < o.records; ++i) {
+    long leg = i / 900, k = i % 900;  // 900 cycles of 0.1 m per crossing
+    bool east = leg % 2 == 0;
+    double x = east ? 5.0 + 0.1 * k : 95.0 - 0.1 * k, y = 50.0 + 8.0 * std::sin(0.01 * static_cast<double>(i));
+    double heading = east ? 0.0 : 180.0;
+    s.step = i;
+    s.t = static_cast<double>(i);
+    s.x = x;
+    s.y = y;
+    s.heading_deg = heading;
+    s.goal = sim::Vec2{east ? 95.0 : 5.0, 50.0};
+    s.vx = 0.1;
+    s.vy = 0.0;
+    seen.clear();
+    double c = std::cos(heading * M_PI / 180.0), sn = std::sin(heading * M_PI / 180.0);
+    for (const sim::Obstacle& ob : world->obstacles) {
+      double dx = ob.center.x - x, dy = ob.center.y - y;
+      double d = std::sqrt(dx * dx + dy * dy);
+      if (d > ob.radius + o.sensor_range) continue;
+      seen.push_back({d, {sim::Vec2{dx * c + dy * sn, -dx * sn + dy * c}, ob.radius}});
+    }
+    std::sort(seen.begin(), seen.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    s.obstacles.clear();
+    for (std::size_t j = 0; j < seen.size() && j < 128; ++j) s.obstacles.push_back(seen[j].second);
+    s.num_obstacles = static_cast<int>(s.obstacles.size());
+    w.step(s);
+  }
+  sim::RunSummary sum;
+  sum.steps = o.records;
+  sum.robots.push_back(sim::RobotResult{});
+  sum.robots.back().name = "fieldRobot";
+  w.footer(sum);
+  return 0;
+}
+
+struct Timer {
+  std::clock_t cpu = std::clock();
+  std::chrono::steady_clock::time_point wall = std::chrono::steady_clock::now();
+  double cpuS() const { return static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC; }
+  double wallS() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall).count(); }
+};
+
+void report(const char* pass, long records, const Timer& t) {
+  double cpu = t.cpuS(), wall = t.wallS();
+  std::printf("%-9s %10ld records  wall %7.3f s  cpu %7.3f s  %6.3f M records/s (wall)  %6.3f M records/s per core (cpu)\n",
+              pass, records, wall, cpu, records / wall / 1e6, records / cpu / 1e6);
+}
+
+// Passes read and features: the reader's loop, with or without the runtime's feature extraction.
+int readPass(const Options& o, bool features) {
+  Timer t;
+  auto reader = sim::RunLogReader::open(o.path);
+  if (!reader) {
+    std::fprintf(stderr, "%s\n", reader.error().str().c_str());
+    return 3;
+  }
+  runtime::CbrSituation situation;
+  situation.configure(runtime::CbrConfig{});
+  runtime::Obstacle obstacles[runtime::kMaxObstacles];
+  sim::RunLogStep step;
+  long records = 0, seen = 0;
+  double sink = 0.0;
+  for (;;) {
+    auto more = reader->next(step);
+    if (!more) {
+      std::fprintf(stderr, "%s\n", more.error().str().c_str());
+      return 3;
+    }
+    if (!*more) break;
+    ++records;
+    seen += static_cast<long>(step.obstacles.size());
+    sink += step.x + static_cast<double>(step.obstacles.size());
+    if (!features || !step.goal) continue;
+    int n = static_cast<int>(std::min<std::size_t>(step.obstacles.size(), runtime::kMaxObstacles));
+    for (int i = 0; i < n; ++i) {
+      obstacles[i].center = runtime::Vec2(step.obstacles[static_cast<std::size_t>(i)].first.x,
+                                          step.obstacles[static_cast<std::size_t>(i)].first.y);
+      obstacles[i].radius = step.obstacles[static_cast<std::size_t>(i)].second;
+    }
+    runtime::Vec2 pos(step.x, step.y);
+    situation.update(pos, runtime::worldToEgo(runtime::Vec2(step.goal->x, step.goal->y), pos, step.heading_deg),
+                     obstacles, n, 1000.0);
+    sink += situation.traversability()[0];
+  }
+  report(features ? "features" : "read", records, t);
+  if (!features) std::printf("          -> %.2f obstacles per record\n", records ? static_cast<double>(seen) / records : 0.0);
+  if (sink == 42.0) std::printf(" ");  // keeps the loop's work observable
+  return 0;
+}
+
+int trainPass(const Options& o) {
+  Timer t;
+  casebase::CaseTrainer trainer(casebase::TrainOptions{}, casebase::CaseLibrary{});
+  if (auto r = trainer.trainLog(o.path); !r) {
+    std::fprintf(stderr, "%s\n", r.error().str().c_str());
+    return 3;
+  }
+  report("train", static_cast<long>(trainer.stats().records), t);
+  std::printf("          -> %zu cases, %lld episodes, %lld created, %lld forgotten\n", trainer.cases().size(),
+              static_cast<long long>(trainer.stats().episodes), static_cast<long long>(trainer.stats().created),
+              static_cast<long long>(trainer.stats().forgotten));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"casebase_bench: records/s of the case-library training loop"};
+  app.add_option("--records", o.records, "Step records to generate")->capture_default_str();
+  app.add_option("--density", o.density, "Field density")->capture_default_str();
+  app.add_option("--sensor-range", o.sensor_range, "Obstacles within this range are logged (0: none)")->capture_default_str();
+  app.add_option("--path", o.path, "Log file")->capture_default_str();
+  app.add_flag("--reuse", o.reuse, "Read an existing log instead of generating one");
+  app.add_flag("--keep", o.keep, "Keep the log afterwards");
+  CLI11_PARSE(app, argc, argv);
+  if (!o.reuse || !std::ifstream(o.path)) {
+    Timer t;
+    if (int rc = generate(o)) return rc;
+    std::printf("generated %s (%ld records) in %.1f s\n", o.path.c_str(), o.records, t.wallS());
+  }
+  std::ifstream in(o.path, std::ios::binary | std::ios::ate);
+  std::printf("log %s: %lld bytes\n", o.path.c_str(), static_cast<long long>(in.tellg()));
+  int rc = readPass(o, false);
+  if (!rc) rc = readPass(o, true);
+  if (!rc) rc = trainPass(o);
+  if (!o.keep) std::remove(o.path.c_str());
+  return rc;
+}

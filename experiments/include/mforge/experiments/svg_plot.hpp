@@ -1,0 +1,40 @@
+// A small SVG plot writer for experiment figures (no dependencies): line plots of y against x, and
+// grouped bar charts. Axes with "nice" ticks (1, 2, 5 × 10^k), axis labels, a title and a legend.
+// Deterministic: the same plot gives the same bytes (numbers printed with fixed precision).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace mforge::experiments {
+
+struct LineSeries {
+  std::string name;
+  std::vector<double> x, y;  // same length; NaN points are skipped (the line breaks there)
+  bool dashed = false;
+};
+
+struct LinePlot {
+  std::string title;
+  std::string x_label, y_label;
+  std::vector<LineSeries> series;
+  int width = 760, height = 460;
+};
+
+struct BarChart {
+  std::string title;
+  std::string y_label;
+  std::vector<std::string> groups;   // categories along the x axis
+  std::vector<std::string> series;   // one bar per series in every group
+  std::vector<std::vector<double>> values;  // values[series][group]; NaN: no bar
+  bool zero_based = true;            // the y axis starts at 0
+  int width = 760, height = 460;
+};
+
+std::string renderLinePlot(const LinePlot& plot);
+std::string renderBarChart(const BarChart& chart);
+
+// Tick positions covering [lo, hi] with about `target` steps of 1, 2 or 5 × 10^k (exposed for tests).
+std::vector<double> niceTicks(double lo, double hi, int target = 6);
+
+}  // namespace mforge::experiments

@@ -1,0 +1,577 @@
+// Spatio-temporal CBR for behavioural selection (cbr.hpp; ALGORITHMS.md §3; docs/runtime.md "CBR").
+#include "mforge/runtime/cbr.hpp"
+
+#include <cmath>
+
+namespace mforge::runtime {
+namespace {
+
+const CbrOutputSpec kOutputs[kCbrOutputs] = {
+    {"MoveToGoal_Gain", 1.0, 0.1, 1.5, false, true},
+    {"Noise_Gain", 0.2, 0.0, 1.5, false, true},
+    {"Noise_Persistence", 10.0, 5.0, 50.0, true, true},
+    {"Obstacle_Gain", 1.0, 0.2, 2.0, false, false},
+    {"Obstacle_Sphere", 1.5, 0.5, 15.0, false, true},
+    {"Bias_Vector_X", 0.0, 0.0, 0.0, false, false},
+    {"Bias_Vector_Y", 0.0, 0.0, 0.0, false, false},
+    {"Bias_Vector_Gain", 0.0, 0.0, 0.0, false, false},
+};
+
+constexpr std::uint64_t kCbrStream = 0xc3b2a19f8e7d6c5bULL;  // the controller's own PCG32 stream
+constexpr double kZero = 1e-7;                                 // MissionLab's IS_ZERO
+
+double clip(double v, double lo, double hi) { return v < lo ? lo : (v > hi ? hi : v); }
+// Toward zero with floor only (exact).
+double truncate(double v) { return v < 0.0 ? -std::floor(-v) : std::floor(v); }
+double minD(double a, double b) { return a < b ? a : b; }
+double maxD(double a, double b) { return a > b ? a : b; }
+
+// asin in degrees for x in [0, 1].
+double asinDeg(double x) { return atan2Deg(x, std::sqrt(maxD(0.0, 1.0 - x * x))); }
+
+// Angle wrapped into [-180, 180).
+double wrap180(double a) { return a - std::floor((a + 180.0) / 360.0) * 360.0; }
+
+// Degrees of the arc [centre - half, centre + half] (offset `off` from the region centre, half <= 90)
+// inside the region [-region_half, region_half], counting every turn of the circle.
+double arcOverlap(double off, double half, double region_half) {
+  double total = 0.0;
+  for (int s = -1; s <= 1; ++s) {
+    double c = off + 360.0 * s;
+    double lo = maxD(c - half, -region_half), hi = minD(c + half, region_half);
+    if (hi > lo) total += hi - lo;
+  }
+  return total;
+}
+
+// One obstacle in the goal's frame.
+struct Item {
+  double centre = 0.0;  // |c| (the sort key)
+  double dist = 0.0;    // |c| - r, or 0 inside
+  double radius = 0.0;  // inflated
+  double angle = 0.0;   // bearing of the centre from the goal direction, degrees
+  double half = 0.0;    // half the angular width of the inflated disc (180 inside)
+};
+
+double roundTo4(double v) {
+  double a = std::floor(std::fabs(v) * 10000.0 + 0.5) / 10000.0;
+  return v < 0.0 ? -a : a;
+}
+
+}  // namespace
+
+const CbrOutputSpec& cbrOutputSpec(int output) {
+  return kOutputs[output < 0 || output >= kCbrOutputs ? 0 : output];
+}
+
+int cbrOutputIndex(const char* name) {
+  for (int k = 0; k < kCbrOutputs; ++k) {
+    const char* a = kOutputs[k].name;
+    const char* b = name;
+    while (*a && *a == *b) { ++a; ++b; }
+    if (*a == '\0' && *b == '\0') return k;
+  }
+  return -1;
+}
+
+bool CbrFeatureConfig::valid() const {
+  auto window = [](int w) { return w >= 1 && w <= 1000000; };
+  return num_regions >= 1 && num_regions <= kCbrMaxRegions && isFinite(inflate) && inflate >= 0.0 &&
+         isFinite(dense_enough) && isFinite(max_speed) && max_speed > 0.0 && window(short_long_window) &&
+         window(short_short_window) && window(long_long_window) && window(long_short_window) &&
+         short_long_window != short_short_window && long_long_window != long_short_window &&
+         isFinite(short_start_offset) && isFinite(long_start_offset);
+}
+
+bool CbrConfig::valid() const {
+  auto finite = [](double v) { return isFinite(v); };
+  return features.valid() && finite(d_min) && finite(d_max) && d_min > 0.0 && d_max >= d_min &&
+         finite(sigma_spatial) && sigma_spatial >= 0.0 && finite(sigma_temporal) && sigma_temporal >= 0.0 &&
+         finite(sigma_bestness) && sigma_bestness > 0.0 && finite(w_success) && finite(w_temporal) &&
+         finite(w_spatial) && time_units >= 1 && finite(max_apply_time) && finite(sim_low) && finite(sim_high) &&
+         finite(sim_diff) && finite(long_thresh) && long_thresh > 0.0 && finite(short_thresh) && short_thresh > 0.0 &&
+         finite(short_low_thresh) && finite(adapt_delta) && finite(smooth_f) && smooth_f >= 0.0 && smooth_f <= 1.0 &&
+         library_cap >= 1 && library_cap <= 100000;
+}
+
+// ---- features --------------------------------------------------------------------------------------
+
+void cbrSpatialFeatures(const CbrFeatureConfig& cfg, Vec2 goal_ego, const Obstacle* obstacles, int n, double range,
+                        CbrSpatial& out) {
+  int regions = cfg.num_regions < 1 ? 1 : (cfg.num_regions > kCbrMaxRegions ? kCbrMaxRegions : cfg.num_regions);
+  out = CbrSpatial();
+  out.num_regions = regions;
+  double goal_distance = norm(goal_ego);
+  out.goal_distance = goal_distance;
+  double goal_angle = atan2Deg(goal_ego.y, goal_ego.x);
+
+  // Inflate, turn into the goal's frame, drop what lies beyond the goal, sort by centre distance.
+  Item items[kMaxObstacles];
+  int count = 0;
+  if (n > kMaxObstacles) n = kMaxObstacles;
+  // rotateDeg(centre, -goal_angle) with the rotation's cosine and sine computed once (same values).
+  const double rot_c = cosDeg(-goal_angle), rot_s = sinDeg(-goal_angle);
+  for (int i = 0; i < n; ++i) {
+    const Obstacle& o = obstacles[i];
+    if (!(norm(o.center) <= o.radius + range)) continue;
+    Item it;
+    Vec2 c(o.center.x * rot_c - o.center.y * rot_s, o.center.x * rot_s + o.center.y * rot_c);
+    it.centre = norm(c);
+    if (it.centre > goal_distance) continue;
+    it.radius = o.radius + cfg.inflate;
+    it.angle = atan2Deg(c.y, c.x);
+    bool inside = it.centre <= it.radius;
+    it.dist = inside ? 0.0 : it.centre - it.radius;
+    it.half = inside ? 180.0 : asinDeg(it.radius / it.centre);
+    int k = count++;
+    while (k > 0 && items[k - 1].centre > it.centre) { items[k] = items[k - 1]; --k; }  // stable
+    items[k] = it;
+  }
+
+  double width = 360.0 / regions;
+  double presence[kMaxObstacles];
+  for (int j = 0; j < regions; ++j) {
+    double centre = width * j;
+    for (int i = 0; i < count; ++i) {
+      const Item& it = items[i];
+      presence[i] = it.half >= 180.0 ? 1.0
+                                     : minD(1.0, arcOverlap(wrap180(it.angle - centre), it.half, width / 2.0) / width);
+    }
+    double best = 0.0, best_dist = 0.0;
+    for (int i = 0; i < count; ++i) {
+      if (presence[i] < kZero) continue;
+      // The cluster around obstacle i: present obstacles whose distance lies within its radius of its
+      // own, scanning outward from i in sorted order until one falls outside.
+      double lo = items[i].dist - items[i].radius, hi = items[i].dist + items[i].radius;
+      double sum = 0.0, dist = items[i].dist;
+      int members = 0;
+      for (int k = i - 1; k >= 0 && items[k].dist >= lo; --k) {
+        if (presence[k] < kZero) continue;
+        dist = items[k].dist;
+        sum += presence[k];
+        ++members;
+      }
+      for (int k = i + 1; k < count && items[k].dist <= hi; ++k) {
+        if (presence[k] < kZero) continue;
+        sum += presence[k];
+        ++members;
+      }
+      double density = members > 0 ? presence[i] + sum / members : presence[i];
+      if (density > best) { best = density; best_dist = dist; }
+      if (best > cfg.dense_enough) break;
+    }
+    out.density[j] = minD(1.0, best);
+    out.distance[j] = best_dist;
+  }
+}
+
+void CbrMotion::configure(const CbrFeatureConfig& cfg) {
+  const int windows[4] = {cfg.short_long_window, cfg.short_short_window, cfg.long_long_window, cfg.long_short_window};
+  double ln_fifth = logOwn(0.2);  // (1 - 0.9) / (1 - 0.5)
+  for (int k = 0; k < 4; ++k) decay_[k] = expOwn(ln_fifth * 2.0 / static_cast<double>(windows[k]));
+  norm_[0] = std::fabs(static_cast<double>(cfg.short_long_window - cfg.short_short_window)) / 2.0;
+  norm_[1] = std::fabs(static_cast<double>(cfg.long_long_window - cfg.long_short_window)) / 2.0;
+  max_speed_ = cfg.max_speed;
+  offset_[0] = cfg.short_start_offset;
+  offset_[1] = cfg.long_start_offset;
+  started_ = false;
+}
+
+void CbrMotion::update(Vec2 p, double& short_term, double& long_term) {
+  if (!started_) {
+    avg_[0] = p - Vec2(offset_[0], offset_[0]);
+    avg_[1] = p;
+    avg_[2] = p - Vec2(offset_[1], offset_[1]);
+    avg_[3] = p;
+    started_ = true;
+  }
+  for (int k = 0; k < 4; ++k) avg_[k] = avg_[k] * decay_[k] + p * (1.0 - decay_[k]);
+  short_term = minD(1.0, norm(avg_[0] - avg_[1]) / norm_[0] / max_speed_);
+  long_term = minD(1.0, norm(avg_[2] - avg_[3]) / norm_[1] / max_speed_);
+}
+
+void cbrTraversability(const CbrSpatial& s, double d_min, double d_max, double* f) {
+  int n = s.num_regions < 1 ? 1 : (s.num_regions > kCbrMaxRegions ? kCbrMaxRegions : s.num_regions);
+  double big_d = clip(s.goal_distance, d_min, d_max);
+  auto region = [&](int j, double d) {
+    double r = s.distance[j], g = s.density[j];
+    f[j] = r > d ? 1.0 : 1.0 - (d - r) / big_d * g;
+  };
+  region(0, big_d);
+  // Walking outward on both sides, a region lying within 90 degrees of the previous one is measured
+  // only as far as the previous region's obstacle projects onto it (MissionLab; for N <= 4 the angle
+  // is >= 90 degrees and every region is measured to D).
+  double c = cosDeg(360.0 / n);
+  auto reach = [&](double r_prev) { return c > kZero ? minD(big_d, (r_prev + d_min) / c) : big_d; };
+  double r_left = s.distance[0], r_right = s.distance[0];
+  int left = 1, right = n - 1;
+  int paired = n % 2 == 0 ? n - 2 : n - 1;
+  for (int done = 0; done < paired; done += 2) {
+    region(left, reach(r_left));
+    r_left = s.distance[left++];
+    region(right, reach(r_right));
+    r_right = s.distance[right--];
+  }
+  if (n % 2 == 0 && n > 1) region(left, reach(r_left));  // the region straight back
+}
+
+void cbrRegionWeights(int n, double* w) {
+  if (n < 1) n = 1;
+  if (n > kCbrMaxRegions) n = kCbrMaxRegions;
+  constexpr double kBack = 0.1, kDelta = 0.05;
+  for (int i = 0; i < n; ++i) w[i] = 0.0;
+  double right_sum = 0.0, left_sum = 0.0;
+  int right = n / 2 + 1, left = n / 2;
+  if (n % 2 == 0) {
+    w[n / 2] = kBack;
+    left = n / 2 - 1;
+    right_sum = left_sum = kBack;
+  }
+  // The rest of the backward-looking half on each side.
+  int i = 0;
+  for (i = 0; i < (n - right) / 2; ++i) { w[right + i] = kBack; right_sum += kBack; }
+  right += i;
+  for (i = 0; i < left / 2; ++i) { w[left - i] = kBack; left_sum += kBack; }
+  left -= i;
+  // Forward: each region may differ by at most kDelta times what lies behind it and still dominate.
+  for (i = 0; right + i < n; ++i) {
+    double t = (right_sum > 0.0 ? right_sum : kBack) / kDelta;
+    w[right + i] = t;
+    right_sum += t;
+  }
+  for (i = 0; i < left; ++i) {
+    double t = (left_sum > 0.0 ? left_sum : kBack) / kDelta;
+    w[left - i] = t;
+    left_sum += t;
+  }
+  w[0] = (left_sum + right_sum) / kDelta;
+  if (w[0] == 0.0) w[0] = 1.0;
+}
+
+double cbrSpatialSimilarity(const double* a, const double* b, const double* w, int n, bool sqrt_form) {
+  double num = 0.0, den = 0.0;
+  for (int i = 0; i < n; ++i) {
+    double d = a[i] - b[i];
+    num += w[i] * d * d;
+    den += w[i];
+  }
+  double mean = den > 0.0 ? num / den : 0.0;
+  return 1.0 - (sqrt_form ? std::sqrt(mean) : mean);
+}
+
+double cbrTemporalSimilarity(double short_env, double long_env, double short_case, double long_case) {
+  constexpr double kShort = 0.001, kLong = 0.1;
+  double ds = short_env - short_case, dl = long_env - long_case;
+  return 1.0 - (kShort * ds * ds + kLong * dl * dl) / (kShort + kLong);
+}
+
+void cbrLimitOutputs(double* out) {
+  for (int k = 0; k < kCbrOutputs; ++k) {
+    const CbrOutputSpec& s = kOutputs[k];
+    double v = isFinite(out[k]) ? out[k] : s.def;
+    v = clip(v, s.lo, s.hi);
+    if (s.is_int) v = truncate(v);
+    out[k] = v;
+  }
+  double floor_gain = out[kCbrNoiseGain] + out[kCbrMoveToGoalGain];
+  if (out[kCbrObstacleGain] < floor_gain) out[kCbrObstacleGain] = floor_gain;
+}
+
+bool cbrNeedSwitch(const CbrConfig& c, const CbrSwitchInput& in) {
+  bool fits = in.sim_current > c.sim_low && in.sim_new - in.sim_current < c.sim_diff;
+  if (in.case_time > c.max_apply_time) return true;   // used too long
+  if (in.case_time <= in.time_thresh && fits) return false;  // young and still fitting
+  if (in.long_term > c.long_thresh) {                 // progress over the long term
+    if (in.short_term < c.short_low_thresh) return true;  // ...but stalled right now
+    return !fits;
+  }
+  if (in.short_term > c.short_thresh) return !(in.sim_current > c.sim_high);
+  return true;  // neither long- nor short-term motion
+}
+
+double cbrMotionAdapt(const CbrConfig& config, double short_term, double long_term, double case_time, double* out) {
+  // The seed's rules: when the robot hardly moves, raise the noise (inversely to the motion) and let the
+  // case run longer; less so when only the long-term, and less again when only the short-term motion is low.
+  double lt = long_term, st = short_term;
+  double lt_t = config.long_thresh, st_t = config.short_thresh;
+  auto ratio = [](double num, double den, double cap) { return den > 0.0 ? minD(cap, num / den) : cap; };
+  double& noise = out[kCbrNoiseGain];
+  double& persistence = out[kCbrNoisePersistence];
+  double time_thresh = truncate(case_time);
+  if (lt < lt_t && st < st_t) {
+    double m = ratio(4.0 * (lt_t + st_t), lt + st, 10.0);
+    noise = maxD(0.1, noise * m);
+    persistence = truncate(persistence * m);
+    time_thresh += truncate(time_thresh * ratio(4.0 * (lt_t + st_t), lt + st, 5.0));
+  } else if (lt < lt_t) {
+    double m = ratio(4.0 * lt_t, lt, 5.0);
+    noise *= m;
+    persistence = truncate(persistence * m);
+    time_thresh += truncate(time_thresh * ratio(4.0 * (lt_t + st_t), lt + st, 5.0));
+  } else if (st < st_t) {
+    double m = ratio(4.0 * st_t, st, 2.0);
+    noise = maxD(0.1, noise * m);
+    persistence = truncate(persistence * m);
+  }
+  cbrLimitOutputs(out);
+  return time_thresh;
+}
+
+
+void cbrLearnSuccess(CbrCase& c, double perf) {
+  double reward = perf > 0.9 * c.heur_thresh ? 0.05 : (perf < 0.0 ? -0.1 : -0.05);
+  bool improved = perf - 0.9 * c.heur_thresh >= 0.0 && perf > kZero;
+  c.heur_thresh = perf > c.heur_thresh ? perf : 0.99 * c.heur_thresh + 0.01 * perf;
+  c.improvement = minD(100.0, improved ? maxD(1.0, c.improvement + 1.0) : c.improvement - 1.0);
+  if (c.improvement > 4.0 && reward > 0.0) reward *= c.improvement / 4.0;
+  c.success = 0.9 * c.success + 0.1 * clip(c.success + reward, -1.0, 1.0);
+}
+
+void CbrSituation::configure(const CbrConfig& config) {
+  features_ = config.features;
+  d_min_ = config.d_min;
+  d_max_ = config.d_max;
+  smooth_f_ = config.smooth_f;
+  motion_.configure(features_);
+  reset();
+}
+
+void CbrSituation::reset() {
+  motion_.reset();
+  env_ = CbrFeatures();
+  for (int j = 0; j < kCbrMaxRegions; ++j) f_[j] = old_f_[j] = 1.0;  // fully traversable
+}
+
+void CbrSituation::update(Vec2 position, Vec2 goal_ego, const Obstacle* obstacles, int n, double range) {
+  cbrSpatialFeatures(features_, goal_ego, obstacles, n, range, env_.spatial);
+  motion_.update(position, env_.short_term, env_.long_term);
+  cbrTraversability(env_.spatial, d_min_, d_max_, f_);
+  for (int j = 0; j < env_.spatial.num_regions; ++j) {
+    f_[j] = (1.0 - smooth_f_) * f_[j] + smooth_f_ * old_f_[j];
+    old_f_[j] = f_[j];
+  }
+}
+
+// ---- the controller -----------------------------------------------------------------------------------
+
+bool CbrController::init(const CbrConfig& config, const std::vector<CbrCase>& library, std::uint64_t seed) {
+  bool ok = config.valid();
+  config_ = ok ? config : CbrConfig();
+  situation_.configure(config_);
+  rng_.reseed(seed, kCbrStream);
+  lib_ = library;
+  std::size_t cap = lib_.size() + 1;  // + the default case an empty library gets
+  if (config_.learn && static_cast<std::size_t>(config_.library_cap) + 1 > cap)
+    cap = static_cast<std::size_t>(config_.library_cap) + 1;
+  lib_.reserve(cap);
+  sim_s_.assign(cap, 0.0);
+  sim_t_.assign(cap, 0.0);
+  best_.assign(cap, 0.0);
+  pass_.assign(cap, 0);
+  cbrRegionWeights(config_.features.num_regions, weights_);
+  for (int j = 0; j < kCbrMaxRegions; ++j) env_f_[j] = 1.0;  // fully traversable
+  env_ = CbrFeatures();
+  cur_ = CbrCase();
+  current_ = -1;
+  case_cycles_ = 0;
+  time_thresh_ = 0.0;
+  start_distance_ = 0.0;
+  info_ = CbrStepInfo();
+  return ok;
+}
+
+double CbrController::uniform() { return static_cast<double>(rng_.next()) * (1.0 / 4294967296.0); }
+
+double CbrController::gaussAbs() {
+  double u1 = (static_cast<double>(rng_.next()) + 1.0) * (1.0 / 4294967296.0);  // (0, 1]
+  double u2 = uniform();
+  return std::fabs(std::sqrt(-2.0 * logOwn(u1)) * cosDeg(360.0 * u2));
+}
+
+void CbrController::similarities(const CbrCase& c, double& spatial, double& temporal) const {
+  double f[kCbrMaxRegions];
+  CbrSpatial s = c.features.spatial;
+  s.num_regions = config_.features.num_regions;  // a case holds as many regions as the library was built with
+  cbrTraversability(s, config_.d_min, config_.d_max, f);
+  spatial = cbrSpatialSimilarity(env_f_, f, weights_, config_.features.num_regions, config_.sqrt_similarity);
+  temporal = cbrTemporalSimilarity(env_.short_term, env_.long_term, c.features.short_term, c.features.long_term);
+}
+
+int CbrController::select() {
+  int n = static_cast<int>(lib_.size());
+  double max_s = -HUGE_VAL;
+  for (int i = 0; i < n; ++i) {
+    similarities(lib_[static_cast<std::size_t>(i)], sim_s_[static_cast<std::size_t>(i)],
+                 sim_t_[static_cast<std::size_t>(i)]);
+    max_s = maxD(max_s, sim_s_[static_cast<std::size_t>(i)]);
+  }
+  // Stage 1 (spatial) and stage 2 (temporal): keep what lies within a random |N(0, sigma)| of the best.
+  double max_t = -HUGE_VAL;
+  for (int i = 0; i < n; ++i) {
+    auto u = static_cast<std::size_t>(i);
+    pass_[u] = max_s - sim_s_[u] <= config_.sigma_spatial * gaussAbs();
+    if (pass_[u]) max_t = maxD(max_t, sim_t_[u]);
+  }
+  double max_b = -HUGE_VAL;
+  for (int i = 0; i < n; ++i) {
+    auto u = static_cast<std::size_t>(i);
+    if (!pass_[u]) continue;
+    pass_[u] = max_t - sim_t_[u] <= config_.sigma_temporal * gaussAbs();
+    if (!pass_[u]) continue;
+    best_[u] = config_.w_success * lib_[u].success + config_.w_temporal * sim_t_[u] + config_.w_spatial * sim_s_[u];
+    max_b = maxD(max_b, best_[u]);
+  }
+  // Stage 3: draw one, weighted by a Gaussian of its distance from the best "bestness".
+  double two_var = 2.0 * config_.sigma_bestness * config_.sigma_bestness;
+  double total = 0.0;
+  int last = -1;
+  for (int i = 0; i < n; ++i) {
+    auto u = static_cast<std::size_t>(i);
+    if (!pass_[u]) continue;
+    double d = max_b - best_[u];
+    best_[u] = expOwn(-d * d / two_var);
+    total += best_[u];
+    last = i;
+  }
+  double draw = uniform() * total, run = 0.0;
+  for (int i = 0; i < n; ++i) {
+    auto u = static_cast<std::size_t>(i);
+    if (!pass_[u]) continue;
+    run += best_[u];
+    if (draw < run) return i;
+  }
+  return last;  // rounding at the very end of the interval
+}
+
+void CbrController::adapt(CbrCase& c) {
+  if (config_.adapt_random) {
+    // A random step whose size shrinks with success; reuse the last step when it helped, lean away from
+    // it when it did not (MissionLab scales real values only; whole numbers are added as they are).
+    double mag = config_.adapt_delta * (1.0 - 0.95 * c.success);
+    double step[kCbrOutputs];
+    for (int k = 0; k < kCbrOutputs; ++k) {
+      step[k] = 0.0;
+      if (!c.adapt[k]) continue;
+      double r = (uniform() - 0.5) * mag;
+      step[k] = kOutputs[k].is_int ? (r > 0.0 ? -1.0 : 1.0) : r;
+    }
+    if (c.has_adaptation && c.improvement <= 0.0) {
+      for (int k = 0; k < kCbrOutputs; ++k)
+        step[k] = kOutputs[k].is_int ? step[k] + c.adaptation[k] : 0.8 * step[k] - 0.2 * c.adaptation[k];
+    } else if (c.has_adaptation) {
+      for (int k = 0; k < kCbrOutputs; ++k) step[k] = c.adaptation[k];
+      if (c.out[kCbrNoiseGain] < kZero)  // no noise and a weak goal pull is a local minimum
+        c.out[kCbrMoveToGoalGain] = minD(c.out[kCbrMoveToGoalGain] + 0.1, kOutputs[kCbrMoveToGoalGain].hi);
+    }
+    for (int k = 0; k < kCbrOutputs; ++k) {
+      c.adaptation[k] = step[k];
+      if (c.adapt[k]) c.out[k] += step[k];
+    }
+    c.has_adaptation = true;
+  }
+  time_thresh_ = cbrMotionAdapt(config_, env_.short_term, env_.long_term, c.features.case_time, c.out);
+}
+
+void CbrController::learnFrom() {
+  // Delayed reward from the progress toward the goal per time unit while the case ran (MissionLab's
+  // learning with a window of one case).
+  double units = maxD(1.0, static_cast<double>(case_cycles_) / config_.time_units);
+  cbrLearnSuccess(lib_[static_cast<std::size_t>(current_)], (start_distance_ - env_.spatial.goal_distance) / units);
+}
+
+int CbrController::maybeCreate(int index) {
+  int similar = 0;
+  for (std::size_t i = 0; i < lib_.size(); ++i)
+    if (sim_s_[i] >= 0.9 && sim_t_[i] >= 0.1) ++similar;
+  if (static_cast<int>(lib_.size()) >= config_.library_cap || similar > 3 || lib_.size() >= lib_.capacity())
+    return index;
+  const CbrCase& base = lib_[static_cast<std::size_t>(index)];
+  double overall = 0.9 * sim_s_[static_cast<std::size_t>(index)] + 0.1 * sim_t_[static_cast<std::size_t>(index)];
+  bool create = base.success > 0.8 ? overall <= 0.95 : !(overall > 0.85 && similar > 1);
+  if (!create) return index;
+  CbrCase fresh = base;  // its outputs, the current situation
+  int max_id = 0;
+  for (const CbrCase& c : lib_) max_id = c.id > max_id ? c.id : max_id;
+  fresh.id = max_id + 1;
+  fresh.features = env_;
+  fresh.features.case_time = 0.0;
+  fresh.success = 0.0;
+  fresh.improvement = 0.0;
+  fresh.has_adaptation = false;
+  for (double& a : fresh.adaptation) a = 0.0;
+  lib_.push_back(fresh);  // capacity reserved at init: no allocation
+  std::size_t k = lib_.size() - 1;
+  sim_s_[k] = sim_s_[static_cast<std::size_t>(index)];
+  sim_t_[k] = 1.0;
+  info_.created = true;
+  return static_cast<int>(k);
+}
+
+void CbrController::apply(int index) {
+  if (config_.learn) index = maybeCreate(index);
+  current_ = index;
+  cur_ = lib_[static_cast<std::size_t>(index)];
+  case_cycles_ = 0;
+  adapt(cur_);
+  // The adapted outputs and the adaptation go back into the library (they persist for the next use).
+  CbrCase& stored = lib_[static_cast<std::size_t>(index)];
+  for (int k = 0; k < kCbrOutputs; ++k) {
+    stored.out[k] = cur_.out[k];
+    stored.adaptation[k] = cur_.adaptation[k];
+  }
+  stored.has_adaptation = cur_.has_adaptation;
+  start_distance_ = env_.spatial.goal_distance;
+  info_.switched = true;
+}
+
+void CbrController::step(Vec2 position, Vec2 goal_ego, const Obstacle* obstacles, int n, double range, double* out) {
+  info_.switched = false;
+  info_.created = false;
+  // Features of the situation.
+  situation_.update(position, goal_ego, obstacles, n, range);
+  env_ = situation_.features();
+  ++case_cycles_;
+  env_.case_time = std::floor(static_cast<double>(case_cycles_) / config_.time_units);
+  for (int j = 0; j < kCbrMaxRegions; ++j) env_f_[j] = situation_.traversability()[j];
+  // An empty library starts with the default case for the current situation.
+  if (lib_.empty()) {
+    CbrCase d;
+    d.id = 1;
+    d.features = env_;
+    for (int k = 0; k < kCbrOutputs; ++k) {
+      d.out[k] = kOutputs[k].def;
+      d.adapt[k] = kOutputs[k].adapt;
+    }
+    lib_.push_back(d);
+  }
+  int chosen = select();
+  if (current_ < 0) {
+    apply(chosen);
+  } else {
+    double s_cur = 0.0, t_cur = 0.0;
+    similarities(lib_[static_cast<std::size_t>(current_)], s_cur, t_cur);
+    CbrSwitchInput in;
+    in.case_time = env_.case_time;
+    in.time_thresh = time_thresh_;
+    in.short_term = env_.short_term;
+    in.long_term = env_.long_term;
+    in.sim_current = s_cur;
+    in.sim_new = clip(sim_s_[static_cast<std::size_t>(chosen)], 0.0, 1.0);
+    if (cbrNeedSwitch(config_, in)) {
+      if (config_.learn) learnFrom();
+      apply(chosen);
+    }
+  }
+  double s = 0.0, t = 0.0;
+  similarities(lib_[static_cast<std::size_t>(current_)], s, t);
+  info_.case_id = cur_.id;
+  info_.sim_spatial = s;
+  info_.env = env_;
+  for (int j = 0; j < kCbrMaxRegions; ++j) info_.f[j] = env_f_[j];
+  for (int k = 0; k < kCbrOutputs; ++k) out[k] = config_.round_outputs && !kOutputs[k].is_int ? roundTo4(cur_.out[k]) : cur_.out[k];
+  // Rounding each gain on its own may undo the safety rule by 1e-4: restore it on the posted values.
+  double floor_gain = out[kCbrNoiseGain] + out[kCbrMoveToGoalGain];
+  if (out[kCbrObstacleGain] < floor_gain) out[kCbrObstacleGain] = floor_gain;
+}
+
+}  // namespace mforge::runtime

@@ -1,0 +1,777 @@
+// The streaming run-log reader (docs/formats/runlog.md, "Reading a log").
+//
+// Lines are cut out of one fixed buffer and parsed in place by simdjson's on-demand parser (the
+// buffer carries SIMDJSON_PADDING spare bytes after its end, so any line in it may be handed to the
+// parser directly). Every record is an object whose fields are visited once, in file order, and
+// dispatched on their key; unknown keys are skipped, and a bitmask checks that the keys version 1
+// always writes were all there. Errors unwind as InputError to the public entry points.
+#include "mforge/sim/run_log_reader.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <span>
+#include <string_view>
+
+#include <fmt/format.h>
+#include <simdjson.h>
+
+namespace mforge::sim {
+
+namespace od = simdjson::ondemand;
+
+namespace {
+
+enum class RecordType { kHeader, kStep, kFooter };
+
+// SourceLocation holds an int: a log of more than 2^31 lines reports its last lines as INT_MAX.
+int lineNumber(std::int64_t line) {
+  return static_cast<int>(std::min<std::int64_t>(line, std::numeric_limits<int>::max()));
+}
+
+// One line being parsed: where it is, for error messages, and the document simdjson iterates.
+class LineParser {
+ public:
+  LineParser(const std::string& file, od::parser& parser) : file_(file), parser_(parser) {}
+
+  // Starts parsing [begin, begin + len), which must have `capacity` readable bytes from begin
+  // (capacity >= len + SIMDJSON_PADDING). Returns the record's type; the object is then rewound so
+  // that fields() visits every field but "type".
+  RecordType start(const char* begin, std::size_t len, std::size_t capacity, std::int64_t line_no) {
+    begin_ = begin;
+    len_ = len;
+    line_ = line_no;
+    if (auto e = parser_.iterate(begin, len, capacity).get(doc_)) {
+      if (e == simdjson::EMPTY) failAt(begin, "empty line (every line of a run log is one JSON object)");
+      failJson(e, "the line");
+    }
+    if (auto e = doc_.get_object().get(obj_)) {
+      // simdjson checks at the root that the line's last token closes the object it opens.
+      if (e == simdjson::INCOMPLETE_ARRAY_OR_OBJECT) {
+        failAt(lastToken(), "the record's object is not closed at the end of the line (a truncated record, or "
+                            "text after its '}')");
+      }
+      failJson(e, "a record (a JSON object)");
+    }
+    od::value type_value;
+    if (auto e = obj_.find_field_unordered("type").get(type_value)) {
+      if (e == simdjson::NO_SUCH_FIELD) failAt(begin, "record without a \"type\"");
+      failJson(e, "the record");
+    }
+    const char* type_at = location(type_value);
+    std::string_view type;
+    if (auto e = type_value.get_string().get(type)) failJson(e, "\"type\" (a string)");
+    RecordType t;
+    if (type == "step") t = RecordType::kStep;
+    else if (type == "header") t = RecordType::kHeader;
+    else if (type == "footer") t = RecordType::kFooter;
+    else failAt(type_at, fmt::format("unknown record type \"{}\" (expected header, step or footer)", type));
+    bool empty = false;
+    if (auto e = obj_.reset().get(empty)) failJson(e, "the record");
+    return t;
+  }
+
+  // Calls fn(key, value) for every field of the record's object but "type".
+  template <typename Fn>
+  void fields(Fn&& fn) {
+    forEachField(obj_, "the record", [&](std::string_view key, od::value& v) {
+      if (key != "type") fn(key, v);
+    });
+  }
+
+  // After the fields: nothing but whitespace may follow the object.
+  void finish() {
+    // current_location() is OUT_OF_BOUNDS exactly when every token of the line has been consumed.
+    const char* at = nullptr;
+    if (doc_.current_location().get(at) != simdjson::OUT_OF_BOUNDS) {
+      failAt(at, "unexpected text after the record's closing '}'");
+    }
+  }
+
+  template <typename Fn>
+  void forEachField(od::object& obj, const char* what, Fn&& fn) {
+    for (auto field_result : obj) {
+      od::field field;
+      if (auto e = std::move(field_result).get(field)) failJson(e, what);
+      fn(key(field, what), field.value());
+    }
+  }
+
+  // A field's key. Keys without escapes (all the writer writes) are read in place, which saves
+  // simdjson's unescaping copy on every field.
+  std::string_view key(od::field& field, const char* what) {
+    const char* raw = field.key().raw();
+    const char* end = begin_ + len_;
+    for (const char* p = raw; p < end; ++p) {
+      if (*p == '"') return std::string_view(raw, static_cast<std::size_t>(p - raw));
+      if (*p == '\\') break;
+    }
+    std::string_view k;
+    if (auto e = field.unescaped_key().get(k)) failJson(e, what);
+    return k;
+  }
+
+  template <typename Fn>
+  void forEachElement(od::value& v, std::string_view key, Fn&& fn) {
+    od::array arr;
+    if (auto e = v.get_array().get(arr)) failJson(e, key, "an array");
+    for (auto element_result : arr) {
+      od::value element;
+      if (auto e = std::move(element_result).get(element)) failJson(e, key, "an array");
+      fn(element);
+    }
+  }
+
+  template <typename Fn>
+  void forEachObjectField(od::value& v, std::string_view key, Fn&& fn) {
+    od::object obj;
+    if (auto e = v.get_object().get(obj)) failJson(e, key, "an object");
+    forEachField(obj, "an object", fn);
+  }
+
+  // Numbers are converted from their raw token with std::from_chars (exact, and much faster than
+  // the portable number parser simdjson's header falls back to without SIMD flags). The token is
+  // checked to start like a JSON number, so "inf" and "nan" are refused.
+  double number(od::value& v, std::string_view key) {
+    const std::string_view t = token(v);
+    double x = 0;
+    if (!startsLikeNumber(t)) failAt(t.data(), fmt::format("\"{}\": expected a number", key));
+    if (fastDecimal(t, x)) return x;
+    auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), x);
+    if (ec != std::errc() || end != t.data() + t.size()) {
+      failAt(t.data(), fmt::format("\"{}\": \"{}\" is not a finite number", key, t));
+    }
+    return x;
+  }
+  std::int64_t integer(od::value& v, std::string_view key) {
+    const std::string_view t = token(v);
+    std::int64_t x = 0;
+    if (!startsLikeNumber(t)) failAt(t.data(), fmt::format("\"{}\": expected an integer", key));
+    auto [end, ec] = std::from_chars(t.data(), t.data() + t.size(), x);
+    if (ec != std::errc() || end != t.data() + t.size()) {
+      failAt(t.data(), fmt::format("\"{}\": {} is not an integer in range", key, t));
+    }
+    return x;
+  }
+  int smallInt(od::value& v, std::string_view key, std::int64_t lo = std::numeric_limits<int>::min()) {
+    const char* at = location(v);
+    std::int64_t x = integer(v, key);
+    if (x < lo || x > std::numeric_limits<int>::max()) failAt(at, fmt::format("\"{}\": {} is out of range", key, x));
+    return static_cast<int>(x);
+  }
+  bool boolean(od::value& v, std::string_view key) {
+    bool b = false;
+    if (auto e = v.get_bool().get(b)) failJson(e, key, "true or false");
+    return b;
+  }
+  void string(od::value& v, std::string_view key, std::string& out) {
+    std::string_view s;
+    if (auto e = v.get_string().get(s)) failJson(e, key, "a string");
+    out.assign(s.data(), s.size());
+  }
+  bool isNull(od::value& v, std::string_view key) {
+    bool null = false;
+    if (auto e = v.is_null().get(null)) failJson(e, key, "a value");
+    return null;
+  }
+  // An object id or null (-1).
+  int idOrNull(od::value& v, std::string_view key) { return isNull(v, key) ? -1 : smallInt(v, key, 0); }
+
+  // [x, y] or [x, y, r]: `n` numbers into out.
+  void numbers(od::value& v, std::string_view key, double* out, int n) {
+    const char* at = location(v);
+    int count = 0;
+    forEachElement(v, key, [&](od::value& e) {
+      double x = number(e, key);
+      if (count < n) out[count] = x;
+      ++count;
+    });
+    if (count != n) failAt(at, fmt::format("\"{}\": expected {} numbers, got {}", key, n, count));
+  }
+  Vec2 point(od::value& v, std::string_view key) {
+    double xy[2];
+    numbers(v, key, xy, 2);
+    return Vec2{xy[0], xy[1]};
+  }
+
+  // The raw text of the scalar `v`, without the blanks that may follow it. Does not consume `v`:
+  // the object or array iteration skips it.
+  static std::string_view token(od::value& v) {
+    std::string_view t = v.raw_json_token();
+    while (!t.empty() && (t.back() == ' ' || t.back() == '\t' || t.back() == '\r' || t.back() == '\n')) {
+      t.remove_suffix(1);
+    }
+    return t;
+  }
+  // Clinger's fast path: "-ddd.ddd" with at most 15 significant digits is w × 10^-k with w and 10^k
+  // exact doubles (k ≤ 22), so one correctly rounded division gives the correctly rounded value.
+  // Anything else (exponents, longer significands) returns false and goes to std::from_chars.
+  static bool fastDecimal(std::string_view t, double& out) {
+    static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                        1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+    std::size_t i = 0;
+    const bool negative = t[0] == '-';
+    if (negative) ++i;
+    std::uint64_t w = 0;
+    int digits = 0, fraction = 0;
+    bool dot = false;
+    const std::size_t start = i;
+    for (; i < t.size(); ++i) {
+      const char c = t[i];
+      if (c >= '0' && c <= '9') {
+        w = w * 10 + static_cast<std::uint64_t>(c - '0');
+        if (w != 0) ++digits;  // leading zeros are not significant
+        if (dot) ++fraction;
+        if (digits > 15) return false;
+      } else if (c == '.' && !dot && i > start) {
+        dot = true;
+      } else {
+        return false;
+      }
+    }
+    if (i == start || t.back() == '.' || fraction > 22) return false;
+    const double m = static_cast<double>(w) / kPow10[fraction];
+    out = negative ? -m : m;
+    return true;
+  }
+  static bool startsLikeNumber(std::string_view t) {
+    return !t.empty() && (t[0] == '-' || (t[0] >= '0' && t[0] <= '9'));
+  }
+  // Where `v` starts in the line.
+  static const char* location(od::value& v) { return v.raw_json_token().data(); }
+
+  [[noreturn]] void failAt(const char* at, std::string message) const {
+    int col = 1;
+    if (at != nullptr && at >= begin_ && at <= begin_ + len_) col = static_cast<int>(at - begin_) + 1;
+    throw InputError{badInput(SourceLocation{file_, lineNumber(line_), col}, std::move(message))};
+  }
+  // The last non-blank character of the line.
+  const char* lastToken() const {
+    const char* p = begin_ + len_;
+    while (p > begin_ && (p[-1] == ' ' || p[-1] == '\t' || p[-1] == '\r')) --p;
+    return p > begin_ ? p - 1 : begin_;
+  }
+  [[noreturn]] void failMissing(std::string_view record, std::string_view key) const {
+    failAt(begin_, fmt::format("{} record without \"{}\"", record, key));
+  }
+
+ private:
+  // A simdjson error while reading `what`: the column is where the parser stopped.
+  [[noreturn]] void failJson(simdjson::error_code e, std::string_view what) {
+    failAt(stopped(), fmt::format("invalid JSON in {}: {}", what, simdjson::error_message(e)));
+  }
+  [[noreturn]] void failJson(simdjson::error_code e, std::string_view key, std::string_view expected) {
+    if (e == simdjson::INCORRECT_TYPE || e == simdjson::NUMBER_OUT_OF_RANGE || e == simdjson::NUMBER_ERROR) {
+      failAt(stopped(), fmt::format("\"{}\": expected {} ({})", key, expected, simdjson::error_message(e)));
+    }
+    failAt(stopped(), fmt::format("invalid JSON in \"{}\": {}", key, simdjson::error_message(e)));
+  }
+  const char* stopped() {
+    const char* at = nullptr;
+    if (doc_.current_location().get(at)) return begin_ + len_;
+    return at;
+  }
+
+  const std::string& file_;
+  od::parser& parser_;
+  od::document doc_;
+  od::object obj_;
+  const char* begin_ = nullptr;
+  std::size_t len_ = 0;
+  std::int64_t line_ = 0;
+};
+
+// Bitmask of the keys a record of version 1 always has; bit k stands for keys[k].
+class Required {
+ public:
+  explicit Required(std::span<const char* const> keys) : keys_(keys) {}
+  void see(int bit) { seen_ |= std::uint32_t{1} << bit; }
+  void check(const LineParser& p, std::string_view record) const {
+    for (std::size_t bit = 0; bit < keys_.size(); ++bit) {
+      if (!(seen_ & (std::uint32_t{1} << bit))) p.failMissing(record, keys_[bit]);
+    }
+  }
+
+ private:
+  std::span<const char* const> keys_;
+  std::uint32_t seen_ = 0;
+};
+
+void parseHeader(LineParser& p, RunLogHeader& h) {
+  enum { kSchema, kVersion, kMission, kWorld, kSeed, kDt, kMaxSteps, kRange, kNoise, kRobots };
+  static constexpr const char* kKeys[] = {"schema", "version",      "mission",      "world",  "seed",
+                                          "dt",     "max_steps",    "sensor_range", "sensor_noise", "robots"};
+  Required req{kKeys};
+  h = RunLogHeader{};
+  std::string scratch;
+  p.fields([&](std::string_view key, od::value& v) {
+    if (key == "schema") {
+      const char* at = p.location(v);
+      p.string(v, key, scratch);
+      if (scratch != kRunLogSchema) {
+        p.failAt(at, fmt::format("not a run log: schema \"{}\", expected \"{}\"", scratch, kRunLogSchema));
+      }
+      req.see(kSchema);
+    } else if (key == "version") {
+      const char* at = p.location(v);
+      std::int64_t version = p.integer(v, key);
+      if (version != kRunLogVersion) {
+        p.failAt(at, fmt::format("run log version {} is not supported (this reader reads version {})", version,
+                                 kRunLogVersion));
+      }
+      req.see(kVersion);
+    } else if (key == "mission") {
+      p.string(v, key, h.mission);
+      req.see(kMission);
+    } else if (key == "world") {
+      p.string(v, key, h.world);
+      req.see(kWorld);
+    } else if (key == "seed") {
+      const char* at = p.location(v);
+      std::uint64_t seed = 0;
+      if (v.get_uint64().get(seed)) p.failAt(at, "\"seed\": expected an unsigned integer");
+      h.seed = seed;
+      req.see(kSeed);
+    } else if (key == "dt") {
+      h.dt = p.number(v, key);
+      req.see(kDt);
+    } else if (key == "max_steps") {
+      h.max_steps = p.integer(v, key);
+      req.see(kMaxSteps);
+    } else if (key == "sensor_range") {
+      h.sensor_range = p.number(v, key);
+      req.see(kRange);
+    } else if (key == "sensor_noise") {
+      h.sensor_noise = p.number(v, key);
+      req.see(kNoise);
+    } else if (key == "robots") {
+      p.forEachElement(v, key, [&](od::value& rv) {
+        RunLogHeader::RobotInfo& r = h.robots.emplace_back();
+        p.forEachObjectField(rv, key, [&](std::string_view k, od::value& x) {
+          if (k == "index") {
+            const char* iat = p.location(x);
+            if (p.integer(x, k) != static_cast<std::int64_t>(h.robots.size()) - 1) {
+              p.failAt(iat, fmt::format("robot \"index\" is not its position {} in \"robots\"", h.robots.size() - 1));
+            }
+          } else if (k == "name") {
+            p.string(x, k, r.name);
+          } else if (k == "start") {
+            r.start = p.point(x, k);
+          } else if (k == "heading") {
+            r.heading_deg = p.number(x, k);
+          } else if (k == "max_vel") {
+            r.max_vel = p.number(x, k);
+          } else if (k == "fsas") {
+            p.forEachElement(x, k, [&](od::value& f) { p.string(f, k, r.fsas.emplace_back()); });
+          } else if (k == "states_total") {
+            r.states_total = p.smallInt(x, k, 0);
+          }
+        });
+      });
+      req.see(kRobots);
+    }
+  });
+  req.check(p, "the header");
+}
+
+void parseStep(LineParser& p, RunLogStep& s, int num_robots) {
+  enum {
+    kStep, kT, kRobot, kPose, kGoal, kFsa, kTransitions, kCmd, kSafeStop, kHalted, kCollisions, kInCollision,
+    kEvents, kCarrying, kNumObstacles, kNumObjects
+  };
+  static constexpr const char* kKeys[] = {"step",        "t",        "robot",         "pose",
+                                          "goal",        "fsa",      "transitions",   "cmd",
+                                          "safe_stop",   "halted",   "collisions",    "in_collision",
+                                          "events",      "carrying", "num_obstacles", "num_objects"};
+  Required req{kKeys};
+  s.obstacles.clear();
+  p.fields([&](std::string_view key, od::value& v) {
+    switch (key.size()) {
+      case 1:
+        if (key == "t") { s.t = p.number(v, key); req.see(kT); }
+        return;
+      case 3:
+        if (key == "fsa") {
+          std::size_t n = 0;
+          p.forEachElement(v, key, [&](od::value& fv) {
+            if (n == s.fsas.size()) s.fsas.emplace_back();
+            RunLogStep::FsaState& f = s.fsas[n++];
+            f.fsa.clear();  // a key left out reads as "" (clear() keeps the capacity)
+            f.state.clear();
+            f.task.clear();
+            p.forEachObjectField(fv, key, [&](std::string_view k, od::value& x) {
+              if (k == "fsa") p.string(x, k, f.fsa);
+              else if (k == "state") p.string(x, k, f.state);
+              else if (k == "task") p.string(x, k, f.task);
+            });
+          });
+          s.fsas.resize(n);
+          req.see(kFsa);
+        } else if (key == "cmd") {
+          double c[2];
+          p.numbers(v, key, c, 2);
+          s.vx = c[0];
+          s.vy = c[1];
+          req.see(kCmd);
+        }
+        return;
+      case 4:
+        if (key == "step") {
+          const char* at = p.location(v);
+          s.step = p.integer(v, key);
+          if (s.step < 0) p.failAt(at, "\"step\" is negative");
+          req.see(kStep);
+        } else if (key == "pose") {
+          p.forEachObjectField(v, key, [&](std::string_view k, od::value& x) {
+            if (k == "x") s.x = p.number(x, k);
+            else if (k == "y") s.y = p.number(x, k);
+            else if (k == "heading") s.heading_deg = p.number(x, k);
+          });
+          req.see(kPose);
+        } else if (key == "goal") {
+          if (p.isNull(v, key)) s.goal.reset();
+          else s.goal = p.point(v, key);
+          req.see(kGoal);
+        }
+        return;
+      case 5:
+        if (key == "robot") {
+          const char* at = p.location(v);
+          s.robot = p.smallInt(v, key, 0);
+          if (s.robot >= num_robots) {
+            p.failAt(at, fmt::format("\"robot\": {} is not a robot of the header (it lists {})", s.robot, num_robots));
+          }
+          req.see(kRobot);
+        }
+        return;
+      case 6:
+        if (key == "halted") {
+          s.halted = p.boolean(v, key);
+          req.see(kHalted);
+        } else if (key == "events") {
+          std::size_t n = 0;
+          p.forEachElement(v, key, [&](od::value& ev) {
+            if (n == s.events.size()) s.events.emplace_back();
+            RunLogStep::EventRec& e = s.events[n++];
+            e.kind.clear();  // keys left out read as "", null, 0
+            e.object = -1;
+            e.code = 0;
+            p.forEachObjectField(ev, key, [&](std::string_view k, od::value& x) {
+              if (k == "kind") p.string(x, k, e.kind);
+              else if (k == "object") e.object = p.idOrNull(x, k);
+              else if (k == "code") e.code = p.smallInt(x, k);
+            });
+          });
+          s.events.resize(n);
+          req.see(kEvents);
+        }
+        return;
+      case 8:
+        if (key == "carrying") {
+          s.carrying = p.idOrNull(v, key);
+          req.see(kCarrying);
+        }
+        return;
+      case 9:
+        if (key == "safe_stop") {
+          s.safe_stop = !p.isNull(v, key);
+          if (s.safe_stop) p.string(v, key, s.safe_stop_reason);
+          else s.safe_stop_reason.clear();
+          req.see(kSafeStop);
+        } else if (key == "obstacles") {
+          p.forEachElement(v, key, [&](od::value& o) {
+            double xyr[3];
+            p.numbers(o, key, xyr, 3);
+            s.obstacles.emplace_back(Vec2{xyr[0], xyr[1]}, xyr[2]);
+          });
+        }
+        return;
+      case 10:
+        if (key == "collisions") {
+          s.collisions = p.integer(v, key);
+          req.see(kCollisions);
+        }
+        return;
+      case 11:
+        if (key == "transitions") {
+          std::size_t n = 0;
+          p.forEachElement(v, key, [&](od::value& tv) {
+            if (n == s.transitions.size()) s.transitions.emplace_back();
+            p.string(tv, key, s.transitions[n++]);
+          });
+          s.transitions.resize(n);
+          req.see(kTransitions);
+        } else if (key == "num_objects") {
+          s.num_objects = p.smallInt(v, key, 0);
+          req.see(kNumObjects);
+        }
+        return;
+      case 12:
+        if (key == "in_collision") {
+          s.in_collision = p.boolean(v, key);
+          req.see(kInCollision);
+        }
+        return;
+      case 13:
+        if (key == "num_obstacles") {
+          s.num_obstacles = p.smallInt(v, key, 0);
+          req.see(kNumObstacles);
+        }
+        return;
+      default:
+        return;  // "state", "assemblage" (shorthands of fsa[0]) and keys this version does not know
+    }
+  });
+  req.check(p, "a step");
+}
+
+void parseFooter(LineParser& p, RunLogFooter& f) {
+  enum { kOutcome, kCompleted, kSteps, kSimTime, kDistance, kCollisions, kVisited, kTotal, kRobots };
+  static constexpr const char* kKeys[] = {"outcome",    "completed",      "steps",
+                                          "sim_time",   "distance",       "collisions",
+                                          "states_visited", "states_total", "robots"};
+  Required req{kKeys};
+  f = RunLogFooter{};
+  std::string outcome;
+  p.fields([&](std::string_view key, od::value& v) {
+    if (key == "outcome") {
+      const char* at = p.location(v);
+      p.string(v, key, outcome);
+      if (outcome != "completed" && outcome != "max_steps") {
+        p.failAt(at, fmt::format("\"outcome\": \"{}\" is neither \"completed\" nor \"max_steps\"", outcome));
+      }
+      req.see(kOutcome);
+    } else if (key == "completed") {
+      f.completed = p.boolean(v, key);
+      req.see(kCompleted);
+    } else if (key == "steps") {
+      f.steps = p.integer(v, key);
+      req.see(kSteps);
+    } else if (key == "sim_time") {
+      f.sim_time = p.number(v, key);
+      req.see(kSimTime);
+    } else if (key == "distance") {
+      f.distance = p.number(v, key);
+      req.see(kDistance);
+    } else if (key == "collisions") {
+      f.collisions = p.integer(v, key);
+      req.see(kCollisions);
+    } else if (key == "states_visited") {
+      f.states_visited = p.smallInt(v, key, 0);
+      req.see(kVisited);
+    } else if (key == "states_total") {
+      f.states_total = p.smallInt(v, key, 0);
+      req.see(kTotal);
+    } else if (key == "robots") {
+      p.forEachElement(v, key, [&](od::value& rv) {
+        RunLogFooter::RobotRec& r = f.robots.emplace_back();
+        p.forEachObjectField(rv, key, [&](std::string_view k, od::value& x) {
+          if (k == "name") p.string(x, k, r.name);
+          else if (k == "completed") r.completed = p.boolean(x, k);
+          else if (k == "final_state") p.string(x, k, r.final_state);
+          else if (k == "steps") r.steps = p.integer(x, k);
+          else if (k == "distance") r.distance = p.number(x, k);
+          else if (k == "collisions") r.collisions = p.integer(x, k);
+          else if (k == "states_visited") r.states_visited = p.smallInt(x, k, 0);
+          else if (k == "states_total") r.states_total = p.smallInt(x, k, 0);
+        });
+      });
+      req.see(kRobots);
+    }
+  });
+  req.check(p, "the footer");
+  if ((outcome == "completed") != f.completed) p.failAt(nullptr, "footer: \"outcome\" and \"completed\" disagree");
+}
+
+constexpr std::size_t kMinBuffer = 4096;
+
+}  // namespace
+
+struct RunLogReader::Impl {
+  std::string path;
+  RunLogReaderOptions options;
+  std::FILE* file = nullptr;
+  std::unique_ptr<char[]> buffer;  // options.buffer_bytes + simdjson::SIMDJSON_PADDING
+  std::size_t begin = 0;           // unread bytes are [begin, end)
+  std::size_t end = 0;
+  std::size_t scanned = 0;         // [begin, scanned) holds no newline
+  bool eof = false;
+  std::int64_t line_no = 0;
+  std::uint64_t bytes = 0;
+  od::parser parser;
+  LineParser line;
+  RunLogHeader header;
+  std::optional<RunLogFooter> footer;
+  bool done = false;
+  std::optional<Error> failure;
+
+  Impl(std::string p, const RunLogReaderOptions& o)
+      : path(std::move(p)), options(o), parser(o.buffer_bytes), line(path, parser) {}
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+  ~Impl() {
+    if (file) std::fclose(file);
+  }
+
+  [[noreturn]] void fail(int line_number, int col, std::string message, ErrorCode code = ErrorCode::kBadInput) {
+    throw InputError{Error{code, std::move(message), SourceLocation{path, line_number, col}}};
+  }
+
+  // The next line, without its '\n', as [ptr, ptr + len); false at the end of the file.
+  bool nextLine(const char*& ptr, std::size_t& len) {
+    const std::size_t cap = options.buffer_bytes;
+    for (;;) {
+      char* base = buffer.get();
+      if (void* nl = std::memchr(base + scanned, '\n', end - scanned)) {
+        ptr = base + begin;
+        len = static_cast<std::size_t>(static_cast<char*>(nl) - ptr);
+        begin = scanned = begin + len + 1;
+        bytes += len + 1;
+        ++line_no;
+        return true;
+      }
+      scanned = end;
+      if (eof) {
+        if (begin == end) return false;
+        fail(lineNumber(line_no + 1), static_cast<int>(end - begin) + 1,
+             "the last line has no newline (a truncated log?)");
+      }
+      if (begin > 0) {
+        std::memmove(base, base + begin, end - begin);
+        end -= begin;
+        scanned -= begin;
+        begin = 0;
+      }
+      if (end == cap) {
+        fail(lineNumber(line_no + 1), 1,
+             fmt::format("line longer than {} bytes (the reader's buffer size)", cap));
+      }
+      std::size_t n = std::fread(base + end, 1, cap - end, file);
+      if (n == 0) {
+        if (std::ferror(file)) fail(0, 0, fmt::format("cannot read: {}", std::strerror(errno)), ErrorCode::kIo);
+        eof = true;
+      }
+      end += n;
+    }
+  }
+
+  // Parses the next line; returns its type. `step` receives a step record, `footer` a footer.
+  bool nextRecord(RecordType& type, RunLogStep& step) {
+    const char* ptr = nullptr;
+    std::size_t len = 0;
+    if (!nextLine(ptr, len)) return false;
+    const char* allocated_end = buffer.get() + options.buffer_bytes + simdjson::SIMDJSON_PADDING;
+    const auto capacity = static_cast<std::size_t>(allocated_end - ptr);
+    type = line.start(ptr, len, capacity, line_no);
+    switch (type) {
+      case RecordType::kHeader:
+        if (line_no != 1) line.failAt(ptr, "a second header record");
+        parseHeader(line, header);
+        break;
+      case RecordType::kStep:
+        if (line_no == 1) line.failAt(ptr, "the first record must be the header");
+        parseStep(line, step, static_cast<int>(header.robots.size()));
+        break;
+      case RecordType::kFooter:
+        if (line_no == 1) line.failAt(ptr, "the first record must be the header");
+        parseFooter(line, footer.emplace());
+        break;
+    }
+    line.finish();
+    return true;
+  }
+
+  void readHeader() {
+    RecordType type{};
+    RunLogStep unused;
+    if (!nextRecord(type, unused)) fail(1, 1, "empty file: a run log starts with a header record");
+  }
+
+  bool nextStep(RunLogStep& step) {
+    RecordType type{};
+    if (!nextRecord(type, step)) {
+      if (options.require_footer) {
+        fail(lineNumber(line_no + 1), 1, "the log ends without a footer (a truncated log?)");
+      }
+      return false;
+    }
+    if (type == RecordType::kStep) return true;
+    // The footer: nothing may follow it.
+    const std::int64_t footer_line = line_no;
+    RunLogStep after;
+    if (nextRecord(type, after)) {
+      fail(lineNumber(line_no), 1, fmt::format("a record after the footer (line {})", footer_line));
+    }
+    return false;
+  }
+};
+
+RunLogReader::RunLogReader(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+RunLogReader::RunLogReader(RunLogReader&&) noexcept = default;
+RunLogReader& RunLogReader::operator=(RunLogReader&&) noexcept = default;
+RunLogReader::~RunLogReader() = default;
+
+Expected<RunLogReader> RunLogReader::open(const std::string& path, const RunLogReaderOptions& options) {
+  if (options.buffer_bytes < kMinBuffer || options.buffer_bytes > (std::size_t{1} << 30)) {
+    return Error{ErrorCode::kUsage, fmt::format("run log buffer of {} bytes: expected 4 KiB to 1 GiB",
+                                                options.buffer_bytes), {}};
+  }
+  auto impl = std::make_unique<Impl>(path, options);
+  impl->file = std::fopen(path.c_str(), "rb");
+  if (!impl->file) {
+    return Error{ErrorCode::kIo, fmt::format("cannot open: {}", std::strerror(errno)), SourceLocation{path, 0, 0}};
+  }
+  impl->buffer = std::make_unique<char[]>(options.buffer_bytes + simdjson::SIMDJSON_PADDING);
+  if (auto e = impl->parser.allocate(options.buffer_bytes)) {
+    return Error{ErrorCode::kInternal, fmt::format("simdjson: {}", simdjson::error_message(e)), {}};
+  }
+  try {
+    impl->readHeader();
+  } catch (InputError& e) {
+    return std::move(e.error);
+  }
+  return RunLogReader(std::move(impl));
+}
+
+const RunLogHeader& RunLogReader::header() const { return impl_->header; }
+const std::optional<RunLogFooter>& RunLogReader::footer() const { return impl_->footer; }
+std::int64_t RunLogReader::line() const { return impl_->line_no; }
+std::uint64_t RunLogReader::bytesRead() const { return impl_->bytes; }
+
+Expected<bool> RunLogReader::next(RunLogStep& step) {
+  Impl& m = *impl_;
+  if (m.failure) return *m.failure;
+  if (m.done) return false;
+  try {
+    if (m.nextStep(step)) return true;
+    m.done = true;
+    return false;
+  } catch (InputError& e) {
+    m.failure = e.error;
+    return std::move(e.error);
+  }
+}
+
+Expected<void> readRunLog(const std::string& path, const RunLogVisitor& visitor, const RunLogReaderOptions& options) {
+  auto reader = RunLogReader::open(path, options);
+  if (!reader) return reader.error();
+  if (visitor.on_header) {
+    if (auto r = visitor.on_header(reader->header()); !r) return r;
+  }
+  RunLogStep step;
+  for (;;) {
+    auto more = reader->next(step);
+    if (!more) return more.error();
+    if (!*more) break;
+    if (visitor.on_step) {
+      if (auto r = visitor.on_step(step); !r) return r;
+    }
+  }
+  if (visitor.on_footer && reader->footer()) return visitor.on_footer(*reader->footer());
+  return {};
+}
+
+}  // namespace mforge::sim

@@ -1,0 +1,691 @@
+// sim::RunLogReader: what RunLogWriter writes reads back field for field (from random records and
+// from a real sim::runMission log), malformed and truncated logs are rejected at the right
+// line:col, and a large log is streamed with bounded memory (peak RSS, not time).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "mforge/runtime/mission.hpp"
+#include "mforge/sim/run.hpp"
+#include "mforge/sim/run_log.hpp"
+#include "mforge/sim/run_log_reader.hpp"
+
+namespace mforge::sim {
+namespace {
+
+std::string tempPath(const std::string& name) { return ::testing::TempDir() + "run_log_reader_" + name; }
+
+void writeText(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+RunLogHeader sampleHeader() {
+  RunLogHeader h;
+  h.mission = "missions/a \"quoted\" name\\x.cdl";
+  h.world = "worlds/w\t1.ovl";
+  h.seed = 18446744073709551615ull;
+  h.dt = 0.1;
+  h.max_steps = 5000;
+  h.sensor_range = 7.5;
+  h.sensor_noise = 0.02;
+  for (int i = 0; i < 2; ++i) {
+    RunLogHeader::RobotInfo r;
+    r.name = i == 0 ? "robot1" : "r\u00e9bot\n2";
+    r.start = Vec2{1.25 + i, -3.5};
+    r.heading_deg = 90.0 * i;
+    r.max_vel = 0.5;
+    r.fsas = {"FSA", "Sub" + std::to_string(i)};
+    r.states_total = 3 + i;
+    h.robots.push_back(r);
+  }
+  return h;
+}
+
+// A random step record whose every field is exercised; doubles are arbitrary (the writer prints
+// the shortest round-trip form, so they read back exactly).
+RunLogStep randomStep(std::mt19937_64& rng, std::int64_t step, int robot) {
+  std::uniform_real_distribution<double> u(-50.0, 50.0);
+  auto coin = [&](double p) { return std::uniform_real_distribution<double>(0, 1)(rng) < p; };
+  RunLogStep s;
+  s.step = step;
+  s.t = static_cast<double>(step) * 0.1;
+  s.robot = robot;
+  s.x = u(rng);
+  s.y = u(rng);
+  s.heading_deg = u(rng) * 3.6;
+  if (coin(0.7)) s.goal = Vec2{u(rng), u(rng)};
+  const int nf = static_cast<int>(rng() % 3);
+  for (int k = 0; k < nf; ++k) {
+    s.fsas.push_back({k == 0 ? "FSA" : "Sub\"" + std::to_string(k), "State" + std::to_string(rng() % 10),
+                      k == 0 ? "GoTo" : "Wander\\"});
+  }
+  if (coin(0.2)) s.transitions.push_back("FSA:State1->State" + std::to_string(rng() % 10));
+  if (coin(0.05)) s.transitions.push_back("Inner->Outer");
+  s.vx = u(rng) / 100;
+  s.vy = u(rng) / 100;
+  if (coin(0.1)) {
+    s.safe_stop = true;
+    s.safe_stop_reason = "pose missing";
+  }
+  s.halted = coin(0.05);
+  s.collisions = static_cast<std::int64_t>(rng() % 1000);
+  s.in_collision = coin(0.1);
+  if (coin(0.1)) s.events.push_back({"pick_up", static_cast<int>(rng() % 5), 0});
+  if (coin(0.05)) s.events.push_back({"halt", -1, 2});
+  s.num_obstacles = static_cast<int>(rng() % 4);
+  s.num_objects = static_cast<int>(rng() % 3);
+  for (int k = 0; k < s.num_obstacles; ++k) s.obstacles.push_back({Vec2{u(rng), u(rng)}, 0.5 + (rng() % 4) * 0.25});
+  s.carrying = coin(0.3) ? 1000000 + static_cast<int>(rng() % 3) : -1;
+  return s;
+}
+
+RunSummary sampleSummary(std::int64_t steps) {
+  RunSummary r;
+  r.completed = true;
+  r.steps = steps;
+  r.sim_time = static_cast<double>(steps) * 0.1;
+  r.distance = 12.375;
+  r.collisions = 4;
+  r.states_visited = 5;
+  r.states_total = 7;
+  for (int i = 0; i < 2; ++i) {
+    RobotResult b;
+    b.name = i == 0 ? "robot1" : "robot2";
+    b.completed = i == 0;
+    b.final_state = "Done" + std::to_string(i);
+    b.steps = steps;
+    b.distance = 6.1875 + i;
+    b.collisions = 2 * i;
+    b.states_visited = 2 + i;
+    b.states_total = 3 + i;
+    r.robots.push_back(b);
+  }
+  r.completed = false;  // robot2 did not complete
+  return r;
+}
+
+void expectStepEq(const RunLogStep& a, const RunLogStep& b, bool with_obstacles) {
+  EXPECT_EQ(a.step, b.step);
+  EXPECT_EQ(a.t, b.t);
+  EXPECT_EQ(a.robot, b.robot);
+  EXPECT_EQ(a.x, b.x);
+  EXPECT_EQ(a.y, b.y);
+  EXPECT_EQ(a.heading_deg, b.heading_deg);
+  EXPECT_EQ(a.goal, b.goal);
+  ASSERT_EQ(a.fsas.size(), b.fsas.size());
+  for (std::size_t k = 0; k < a.fsas.size(); ++k) {
+    EXPECT_EQ(a.fsas[k].fsa, b.fsas[k].fsa);
+    EXPECT_EQ(a.fsas[k].state, b.fsas[k].state);
+    EXPECT_EQ(a.fsas[k].task, b.fsas[k].task);
+  }
+  EXPECT_EQ(a.transitions, b.transitions);
+  EXPECT_EQ(a.vx, b.vx);
+  EXPECT_EQ(a.vy, b.vy);
+  EXPECT_EQ(a.safe_stop, b.safe_stop);
+  EXPECT_EQ(a.safe_stop_reason, b.safe_stop_reason);
+  EXPECT_EQ(a.halted, b.halted);
+  EXPECT_EQ(a.collisions, b.collisions);
+  EXPECT_EQ(a.in_collision, b.in_collision);
+  ASSERT_EQ(a.events.size(), b.events.size());
+  for (std::size_t k = 0; k < a.events.size(); ++k) {
+    EXPECT_EQ(a.events[k].kind, b.events[k].kind);
+    EXPECT_EQ(a.events[k].object, b.events[k].object);
+    EXPECT_EQ(a.events[k].code, b.events[k].code);
+  }
+  EXPECT_EQ(a.num_obstacles, b.num_obstacles);
+  EXPECT_EQ(a.num_objects, b.num_objects);
+  EXPECT_EQ(a.carrying, b.carrying);
+  if (with_obstacles) {
+    ASSERT_EQ(a.obstacles.size(), b.obstacles.size());
+    for (std::size_t k = 0; k < a.obstacles.size(); ++k) {
+      EXPECT_EQ(a.obstacles[k].first, b.obstacles[k].first);
+      EXPECT_EQ(a.obstacles[k].second, b.obstacles[k].second);
+    }
+  } else {
+    EXPECT_TRUE(b.obstacles.empty());
+  }
+}
+
+void expectHeaderEq(const RunLogHeader& a, const RunLogHeader& b) {
+  EXPECT_EQ(a.mission, b.mission);
+  EXPECT_EQ(a.world, b.world);
+  EXPECT_EQ(a.seed, b.seed);
+  EXPECT_EQ(a.dt, b.dt);
+  EXPECT_EQ(a.max_steps, b.max_steps);
+  EXPECT_EQ(a.sensor_range, b.sensor_range);
+  EXPECT_EQ(a.sensor_noise, b.sensor_noise);
+  ASSERT_EQ(a.robots.size(), b.robots.size());
+  for (std::size_t i = 0; i < a.robots.size(); ++i) {
+    EXPECT_EQ(a.robots[i].name, b.robots[i].name);
+    EXPECT_EQ(a.robots[i].start, b.robots[i].start);
+    EXPECT_EQ(a.robots[i].heading_deg, b.robots[i].heading_deg);
+    EXPECT_EQ(a.robots[i].max_vel, b.robots[i].max_vel);
+    EXPECT_EQ(a.robots[i].fsas, b.robots[i].fsas);
+    EXPECT_EQ(a.robots[i].states_total, b.robots[i].states_total);
+  }
+}
+
+void expectFooterEq(const RunSummary& a, const RunLogFooter& b) {
+  EXPECT_EQ(a.completed, b.completed);
+  EXPECT_EQ(a.steps, b.steps);
+  EXPECT_EQ(a.sim_time, b.sim_time);
+  EXPECT_EQ(a.distance, b.distance);
+  EXPECT_EQ(a.collisions, b.collisions);
+  EXPECT_EQ(a.states_visited, b.states_visited);
+  EXPECT_EQ(a.states_total, b.states_total);
+  ASSERT_EQ(a.robots.size(), b.robots.size());
+  for (std::size_t i = 0; i < a.robots.size(); ++i) {
+    EXPECT_EQ(a.robots[i].name, b.robots[i].name);
+    EXPECT_EQ(a.robots[i].completed, b.robots[i].completed);
+    EXPECT_EQ(a.robots[i].final_state, b.robots[i].final_state);
+    EXPECT_EQ(a.robots[i].steps, b.robots[i].steps);
+    EXPECT_EQ(a.robots[i].distance, b.robots[i].distance);
+    EXPECT_EQ(a.robots[i].collisions, b.robots[i].collisions);
+    EXPECT_EQ(a.robots[i].states_visited, b.robots[i].states_visited);
+    EXPECT_EQ(a.robots[i].states_total, b.robots[i].states_total);
+  }
+}
+
+// Writes `cycles` cycles of two robots; returns the steps written.
+std::vector<RunLogStep> writeRandomLog(const std::string& path, int cycles, bool obstacles, std::uint64_t seed) {
+  std::ofstream out(path, std::ios::binary);
+  RunLogWriter w(out, obstacles);
+  w.header(sampleHeader());
+  std::mt19937_64 rng(seed);
+  std::vector<RunLogStep> steps;
+  for (int c = 0; c < cycles; ++c) {
+    for (int r = 0; r < 2; ++r) {
+      steps.push_back(randomStep(rng, c, r));
+      w.step(steps.back());
+    }
+  }
+  w.footer(sampleSummary(cycles));
+  return steps;
+}
+
+void expectReadsBack(bool obstacles, std::size_t buffer_bytes) {
+  const std::string path = tempPath(obstacles ? "obst.jsonl" : "plain.jsonl");
+  const std::vector<RunLogStep> written = writeRandomLog(path, 1500, obstacles, 42);
+  RunLogReaderOptions opt;
+  opt.buffer_bytes = buffer_bytes;
+  auto reader = RunLogReader::open(path, opt);
+  ASSERT_TRUE(reader.ok()) << reader.error().str();
+  expectHeaderEq(sampleHeader(), reader->header());
+  RunLogStep step;
+  std::size_t n = 0;
+  for (;;) {
+    auto more = reader->next(step);
+    ASSERT_TRUE(more.ok()) << more.error().str();
+    if (!*more) break;
+    ASSERT_LT(n, written.size());
+    expectStepEq(written[n], step, obstacles);
+    EXPECT_EQ(reader->line(), static_cast<std::int64_t>(n) + 2);
+    ++n;
+  }
+  EXPECT_EQ(n, written.size());
+  ASSERT_TRUE(reader->footer().has_value());
+  expectFooterEq(sampleSummary(1500), *reader->footer());
+  // At the end it stays at the end.
+  auto again = reader->next(step);
+  ASSERT_TRUE(again.ok());
+  EXPECT_FALSE(*again);
+  std::remove(path.c_str());
+}
+
+TEST(RunLogReader, RandomRecordsReadBackFieldEqual) { expectReadsBack(false, RunLogReaderOptions{}.buffer_bytes); }
+
+TEST(RunLogReader, ObstaclesReadBack) { expectReadsBack(true, RunLogReaderOptions{}.buffer_bytes); }
+
+TEST(RunLogReader, SmallBufferRefillsAcrossLines) {
+  // 4 KiB holds only a few lines: every refill moves a partial line to the front.
+  expectReadsBack(true, 4096);
+}
+
+TEST(RunLogReader, NumbersReadBackExactly) {
+  // Short decimals take the reader's fast path, the rest std::from_chars: both must give back the
+  // very double the writer printed (it prints the shortest round-trip form).
+  std::vector<double> values = {0.1,    0.2,     0.30000000000000004, 1e-7,  123456789012345678.0, 5e-324,
+                                1.7976931348623157e308, 2.2250738585072014e-308, -2.5, 1e22, 1e23, 9007199254740993.0,
+                                0.000123456789012345, 999999999999999.9, 4.35, 1.005, -0.001};
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(-1000.0, 1000.0);
+  for (int i = 0; i < 3000; ++i) {
+    const double scale = std::pow(10.0, static_cast<int>(rng() % 8));
+    values.push_back(std::round(u(rng) * scale) / scale);  // up to 7 decimals
+  }
+  const std::string path = tempPath("numbers.jsonl");
+  {
+    std::ofstream out(path, std::ios::binary);
+    RunLogWriter w(out);
+    RunLogHeader h = sampleHeader();
+    w.header(h);
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      RunLogStep s;
+      s.step = static_cast<std::int64_t>(i);
+      s.x = values[i];
+      s.y = -values[i];
+      w.step(s);
+    }
+    w.footer(sampleSummary(1));
+  }
+  auto reader = RunLogReader::open(path);
+  ASSERT_TRUE(reader.ok()) << reader.error().str();
+  RunLogStep s;
+  std::size_t n = 0;
+  for (;;) {
+    auto more = reader->next(s);
+    ASSERT_TRUE(more.ok()) << more.error().str();
+    if (!*more) break;
+    ASSERT_LT(n, values.size());
+    EXPECT_EQ(s.x, values[n]) << n;
+    EXPECT_EQ(s.y, values[n] == 0.0 ? 0.0 : -values[n]) << n;
+    ++n;
+  }
+  EXPECT_EQ(n, values.size());
+  std::remove(path.c_str());
+}
+
+namespace rt = mforge::runtime;
+
+rt::Parameter P(const std::string& name, const std::string& raw) {
+  rt::Parameter p;
+  p.name = name;
+  p.value = rt::parseValue(raw);
+  p.overridden = true;
+  return p;
+}
+
+rt::Mission goToMission(double x, double y) {
+  const std::string g = std::to_string(x) + ", " + std::to_string(y);
+  rt::Fsa f;
+  f.name = "FSA";
+  rt::State start;
+  start.name = "Start";
+  start.assemblage = "GoTo";
+  start.defined_in = "agents.gen:GoTo";
+  start.parameters = {P("Goal_Location", g)};
+  rt::State done;
+  done.name = "Done";
+  done.assemblage = "Stop";
+  done.defined_in = "agents.gen:Stop";
+  f.states = {start, done};
+  rt::Rule rule;
+  rule.from = "Start";
+  rule.to = "Done";
+  rule.trigger = "AtGoal";
+  rule.defined_in = "agents.gen:AtGoal";
+  rule.parameters = {P("Goal_Location", g), P("Goal_Tolerance", "0.5")};
+  f.rules = {rule};
+  rt::Output o;
+  o.bp_name = "$BP";
+  o.bp_class = "movement";
+  o.actuator = "DRIVE";
+  o.drive.max_vel = 0.5;
+  o.drive.base_vel = 0.5;
+  o.controller.kind = rt::Controller::Kind::kFsa;
+  o.controller.fsa.push_back(std::move(f));
+  rt::Robot r;
+  r.name = "robot1";
+  r.outputs.push_back(std::move(o));
+  rt::Mission m;
+  m.robots.push_back(std::move(r));
+  return m;
+}
+
+TEST(RunLogReader, ReadsARunMissionLog) {
+  World w;
+  w.has_area = true;
+  w.width = 20;
+  w.height = 10;
+  RunOptions o;
+  o.start = Vec2{1, 5};
+  o.max_steps = 200;
+  o.mission_path = "goto.cdl";
+  const std::string path = tempPath("mission.jsonl");
+  Expected<RunSummary> sum = Error{};
+  {
+    std::ofstream out(path, std::ios::binary);
+    RunLogWriter log(out, true);
+    sum = runMission(goToMission(8, 5), w, o, &log);
+  }
+  ASSERT_TRUE(sum.ok()) << sum.error().str();
+  ASSERT_TRUE(sum->completed);
+  std::int64_t steps = 0;
+  std::string last_state;
+  RunLogStep last;
+  RunLogVisitor v;
+  v.on_header = [&](const RunLogHeader& h) -> Expected<void> {
+    EXPECT_EQ(h.mission, "goto.cdl");
+    EXPECT_EQ(h.max_steps, 200);
+    EXPECT_EQ(h.robots.size(), 1u);
+    return {};
+  };
+  v.on_step = [&](const RunLogStep& s) -> Expected<void> {
+    EXPECT_EQ(s.step, steps);
+    ++steps;
+    last = s;
+    return {};
+  };
+  bool footer = false;
+  v.on_footer = [&](const RunLogFooter& f) -> Expected<void> {
+    footer = true;
+    expectFooterEq(*sum, f);
+    return {};
+  };
+  auto r = readRunLog(path, v);
+  ASSERT_TRUE(r.ok()) << r.error().str();
+  EXPECT_TRUE(footer);
+  EXPECT_EQ(steps, sum->steps);
+  ASSERT_FALSE(last.fsas.empty());
+  EXPECT_EQ(last.fsas[0].state, "Done");
+  // The pose logged last is the one sensed before the final move: within one step of the end point.
+  const Vec2 end = sum->robots[0].trajectory.points.back();
+  EXPECT_LE(std::hypot(last.x - end.x, last.y - end.y), 0.5 + 1e-9);
+  std::remove(path.c_str());
+}
+
+TEST(RunLogReader, VisitorErrorStopsTheRead) {
+  const std::string path = tempPath("visitor.jsonl");
+  writeRandomLog(path, 50, false, 3);
+  int seen = 0;
+  RunLogVisitor v;
+  v.on_step = [&](const RunLogStep&) -> Expected<void> {
+    if (++seen == 10) return Error{ErrorCode::kUsage, "enough", {}};
+    return {};
+  };
+  auto r = readRunLog(path, v);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().message, "enough");
+  EXPECT_EQ(seen, 10);
+  std::remove(path.c_str());
+}
+
+// ----- malformed logs -----
+
+// The three lines of a small valid log, as the writer writes them.
+struct ValidLines {
+  std::string header, step, footer;
+};
+
+ValidLines validLines() {
+  std::ostringstream h, s, f;
+  RunLogWriter wh(h), ws(s), wf(f);
+  RunLogHeader header = sampleHeader();
+  wh.header(header);
+  std::mt19937_64 rng(1);
+  RunLogStep step = randomStep(rng, 0, 1);
+  step.events = {{"drop", 3, 0}};
+  step.fsas = {{"FSA", "Start", "GoTo"}};
+  ws.step(step);
+  wf.footer(sampleSummary(1));
+  auto chop = [](std::string x) {
+    x.pop_back();  // the newline
+    return x;
+  };
+  return {chop(h.str()), chop(s.str()), chop(f.str())};
+}
+
+// Replaces the first `from` in `text` by `to` (the case must find it).
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  std::size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// 1-based column of `needle` in `line`.
+int colOf(const std::string& line, const std::string& needle) {
+  std::size_t at = line.find(needle);
+  EXPECT_NE(at, std::string::npos) << needle;
+  return static_cast<int>(at) + 1;
+}
+
+struct Rejected {
+  Error error;
+  std::int64_t steps_read = 0;
+};
+
+// Reads `text` to the end; the read must fail.
+Rejected readToFailure(const std::string& text, const std::string& name, RunLogReaderOptions opt = {}) {
+  const std::string path = tempPath(name);
+  writeText(path, text);
+  Rejected out;
+  auto reader = RunLogReader::open(path, opt);
+  if (!reader) {
+    out.error = reader.error();
+  } else {
+    RunLogStep s;
+    for (;;) {
+      auto more = reader->next(s);
+      if (!more) {
+        out.error = more.error();
+        // A failed reader stays failed.
+        auto again = reader->next(s);
+        EXPECT_FALSE(again.ok());
+        break;
+      }
+      if (!*more) {
+        ADD_FAILURE() << name << ": read without error";
+        break;
+      }
+      ++out.steps_read;
+    }
+  }
+  std::remove(path.c_str());
+  EXPECT_EQ(out.error.where.file, path);
+  return out;
+}
+
+void expectRejected(const std::string& text, const std::string& name, int line, int col, const std::string& message) {
+  Rejected r = readToFailure(text, name);
+  EXPECT_EQ(r.error.code, ErrorCode::kBadInput) << r.error.str();
+  EXPECT_EQ(r.error.where.line, line) << name << ": " << r.error.str();
+  EXPECT_EQ(r.error.where.col, col) << name << ": " << r.error.str();
+  EXPECT_NE(r.error.message.find(message), std::string::npos) << name << ": " << r.error.str();
+  EXPECT_NE(r.error.str().find(":" + std::to_string(line) + ":" + std::to_string(col) + ": error: "), std::string::npos)
+      << r.error.str();
+}
+
+TEST(RunLogReaderMalformed, TheValidLinesRead) {
+  ValidLines v = validLines();
+  const std::string path = tempPath("valid.jsonl");
+  writeText(path, v.header + "\n" + v.step + "\n" + v.step + "\n" + v.footer + "\n");
+  auto reader = RunLogReader::open(path);
+  ASSERT_TRUE(reader.ok()) << reader.error().str();
+  RunLogStep s;
+  int n = 0;
+  for (;;) {
+    auto more = reader->next(s);
+    ASSERT_TRUE(more.ok()) << more.error().str();
+    if (!*more) break;
+    ++n;
+  }
+  EXPECT_EQ(n, 2);
+  std::remove(path.c_str());
+}
+
+TEST(RunLogReaderMalformed, TruncatedLastLineWithoutNewline) {
+  ValidLines v = validLines();
+  const std::string cut = v.step.substr(0, v.step.size() / 2);
+  expectRejected(v.header + "\n" + v.step + "\n" + cut, "cut.jsonl", 3, static_cast<int>(cut.size()) + 1,
+                 "no newline");
+}
+
+TEST(RunLogReaderMalformed, TruncatedRecordIsInvalidJson) {
+  ValidLines v = validLines();
+  // Cut inside the "fsa" array, then a newline: the parser fails somewhere on line 3.
+  const std::string cut = v.step.substr(0, v.step.find("\"fsa\":[") + 12);
+  Rejected r = readToFailure(v.header + "\n" + v.step + "\n" + cut + "\n" + v.footer + "\n", "cutnl.jsonl");
+  EXPECT_EQ(r.error.where.line, 3) << r.error.str();
+  EXPECT_GE(r.error.where.col, 1);
+  EXPECT_LE(r.error.where.col, static_cast<int>(cut.size()) + 1);
+  EXPECT_EQ(r.steps_read, 1);
+}
+
+TEST(RunLogReaderMalformed, MissingFooter) {
+  ValidLines v = validLines();
+  expectRejected(v.header + "\n" + v.step + "\n", "nofooter.jsonl", 3, 1, "without a footer");
+  // ...accepted when the caller allows it.
+  const std::string path = tempPath("nofooter_ok.jsonl");
+  writeText(path, v.header + "\n" + v.step + "\n");
+  RunLogReaderOptions opt;
+  opt.require_footer = false;
+  auto reader = RunLogReader::open(path, opt);
+  ASSERT_TRUE(reader.ok());
+  RunLogStep s;
+  auto a = reader->next(s);
+  ASSERT_TRUE(a.ok() && *a);
+  auto b = reader->next(s);
+  ASSERT_TRUE(b.ok());
+  EXPECT_FALSE(*b);
+  EXPECT_FALSE(reader->footer().has_value());
+  std::remove(path.c_str());
+}
+
+TEST(RunLogReaderMalformed, HeaderChecks) {
+  ValidLines v = validLines();
+  const std::string rest = "\n" + v.footer + "\n";
+  std::string bad = replaced(v.header, "\"mforge-runlog\"", "\"other-log\"");
+  expectRejected(bad + rest, "schema.jsonl", 1, colOf(bad, "\"other-log\""), "not a run log");
+  bad = replaced(v.header, "\"version\":1", "\"version\":2");
+  expectRejected(bad + rest, "version.jsonl", 1, colOf(bad, ":2,") + 1, "version 2 is not supported");
+  bad = replaced(v.header, "\"dt\":0.1,", "");
+  expectRejected(bad + rest, "nodt.jsonl", 1, 1, "without \"dt\"");
+  bad = replaced(v.header, "\"dt\":0.1", "\"dt\":\"fast\"");
+  expectRejected(bad + rest, "dttype.jsonl", 1, colOf(bad, "\"fast\""), "\"dt\": expected a number");
+  expectRejected(v.step + "\n" + v.footer + "\n", "stepfirst.jsonl", 1, 1, "must be the header");
+  expectRejected("", "empty.jsonl", 1, 1, "empty file");
+  expectRejected(v.header + "\n" + v.header + "\n" + v.footer + "\n", "twoheaders.jsonl", 2, 1, "second header");
+}
+
+TEST(RunLogReaderMalformed, StepChecks) {
+  ValidLines v = validLines();
+  auto log = [&](const std::string& step) { return v.header + "\n" + v.step + "\n" + step + "\n" + v.footer + "\n"; };
+  std::string bad = replaced(v.step, "\"step\":0", "\"step\":\"zero\"");
+  expectRejected(log(bad), "steptype.jsonl", 3, colOf(bad, "\"zero\""), "\"step\": expected an integer");
+  bad = replaced(v.step, "\"halted\":false,", "");
+  expectRejected(log(bad), "nohalted.jsonl", 3, 1, "without \"halted\"");
+  bad = replaced(v.step, "\"robot\":1", "\"robot\":2");
+  expectRejected(log(bad), "robot.jsonl", 3, colOf(bad, ":2,") + 1, "not a robot of the header");
+  bad = replaced(v.step, "\"cmd\":[", "\"cmd\":[1,");
+  expectRejected(log(bad), "cmd.jsonl", 3, colOf(bad, "[1,"), "expected 2 numbers, got 3");
+  bad = replaced(v.step, "\"type\":\"step\"", "\"type\":\"stop\"");
+  expectRejected(log(bad), "type.jsonl", 3, colOf(bad, "\"stop\""), "unknown record type");
+  bad = replaced(v.step, "{\"type\":\"step\",", "{");
+  expectRejected(log(bad), "notype.jsonl", 3, 1, "without a \"type\"");
+  expectRejected(log(v.step + " x"), "trailing.jsonl", 3, static_cast<int>(v.step.size()) + 2, "text after its '}'");
+  expectRejected(log(""), "emptyline.jsonl", 3, 1, "empty line");
+  expectRejected(log("[1,2]"), "array.jsonl", 3, 1, "a record (a JSON object)");
+  bad = replaced(v.step, "\"object\":3", "\"object\":-3");
+  expectRejected(log(bad), "object.jsonl", 3, colOf(bad, "\"object\":-3") + 9, "out of range");
+  // An escaped key is still the key it spells ("\u0074" is "t").
+  {
+    const std::string escaped = replaced(v.step, "\"t\":", "\"\\u0074\":");
+    const std::string path = tempPath("escaped.jsonl");
+    writeText(path, v.header + "\n" + escaped + "\n" + v.footer + "\n");
+    auto reader = RunLogReader::open(path);
+    ASSERT_TRUE(reader.ok()) << reader.error().str();
+    RunLogStep s;
+    auto more = reader->next(s);
+    ASSERT_TRUE(more.ok()) << more.error().str();
+    EXPECT_TRUE(*more);
+    std::remove(path.c_str());
+  }
+  // Unknown keys are skipped, wherever they are.
+  const std::string extra = replaced(v.step, "\"robot\":1,", "\"robot\":1,\"future\":{\"a\":[1,{\"b\":null}]},");
+  Rejected r = readToFailure(log(extra) + v.step + "\n", "extra.jsonl");
+  EXPECT_EQ(r.error.where.line, 5) << r.error.str();
+  EXPECT_NE(r.error.message.find("after the footer"), std::string::npos) << r.error.str();
+  EXPECT_EQ(r.steps_read, 2);
+}
+
+TEST(RunLogReaderMalformed, LineLongerThanTheBuffer) {
+  ValidLines v = validLines();
+  std::string longer = replaced(v.step, "\"robot\":1,", "\"robot\":1,\"pad\":\"" + std::string(5000, 'x') + "\",");
+  RunLogReaderOptions opt;
+  opt.buffer_bytes = 4096;
+  Rejected r = readToFailure(v.header + "\n" + longer + "\n" + v.footer + "\n", "long.jsonl", opt);
+  EXPECT_EQ(r.error.where.line, 2) << r.error.str();
+  EXPECT_NE(r.error.message.find("longer than 4096 bytes"), std::string::npos) << r.error.str();
+}
+
+TEST(RunLogReader, MissingFileIsAnIoError) {
+  auto r = RunLogReader::open(tempPath("does_not_exist.jsonl"));
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().code, ErrorCode::kIo);
+  RunLogReaderOptions opt;
+  opt.buffer_bytes = 100;
+  auto u = RunLogReader::open(tempPath("x.jsonl"), opt);
+  ASSERT_FALSE(u.ok());
+  EXPECT_EQ(u.error().code, ErrorCode::kUsage);
+}
+
+// ----- memory -----
+
+// A field of /proc/self/status in kB, or -1.
+long procStatusKb(const std::string& key) {
+  std::ifstream in("/proc/self/status");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.rfind(key + ":", 0) == 0) return std::stol(line.substr(key.size() + 1));
+  }
+  return -1;
+}
+
+TEST(RunLogReader, LargeLogIsStreamedInBoundedMemory) {
+  // 100k cycles of two robots with obstacles: 200k step records, well over 50 MB on disk, so a reader
+  // that held the file (or the records) would grow far beyond the bound.
+  const std::string path = tempPath("large.jsonl");
+  const int cycles = 100000;
+  {
+    std::ofstream out(path, std::ios::binary);
+    RunLogWriter w(out, true);
+    w.header(sampleHeader());
+    std::mt19937_64 rng(9);
+    for (int c = 0; c < cycles; ++c) {
+      for (int r = 0; r < 2; ++r) w.step(randomStep(rng, c, r));
+    }
+    w.footer(sampleSummary(cycles));
+  }
+  std::ifstream size_probe(path, std::ios::binary | std::ios::ate);
+  const auto file_bytes = static_cast<long long>(size_probe.tellg());
+  ASSERT_GT(file_bytes, 50ll << 20);
+  // Reset the peak (VmHWM) to the current RSS where the kernel allows it (Linux >= 4.0).
+  { std::ofstream("/proc/self/clear_refs") << "5"; }
+  const long before = procStatusKb("VmHWM");
+  if (before < 0) GTEST_SKIP() << "no /proc/self/status";
+  std::int64_t steps = 0;
+  double checksum = 0;
+  {
+    auto reader = RunLogReader::open(path);
+    ASSERT_TRUE(reader.ok()) << reader.error().str();
+    RunLogStep s;
+    for (;;) {
+      auto more = reader->next(s);
+      ASSERT_TRUE(more.ok()) << more.error().str();
+      if (!*more) break;
+      ++steps;
+      checksum += s.x + static_cast<double>(s.obstacles.size());
+    }
+    EXPECT_EQ(reader->bytesRead(), static_cast<std::uint64_t>(file_bytes));
+  }
+  const long after = procStatusKb("VmHWM");
+  RecordProperty("file_bytes", std::to_string(file_bytes));
+  RecordProperty("peak_rss_growth_kb", std::to_string(after - before));
+  EXPECT_EQ(steps, 2 * cycles);
+  EXPECT_TRUE(std::isfinite(checksum));
+  // The 1 MiB buffer, the parser's index of one line and a step record: a few MB at most.
+  EXPECT_LT(after - before, 4 * 1024) << "peak RSS grew by " << (after - before) << " kB reading " << file_bytes
+                                      << " bytes";
+  std::remove(path.c_str());
+}
+
+}  // namespace
+}  // namespace mforge::sim

@@ -1,0 +1,116 @@
+// `mforge casebase train | show | eval` end to end: a GoTo run on a small generated field logged with
+// its obstacles, a library trained from the log (deterministically), shown as a table and SVG, and
+// evaluated with GoTo_CBR on a field and on generated fields; bad logs and options are exit 3 / 2.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_support.hpp"
+
+namespace {
+
+using mforge::testing::readText;
+using mforge::testing::runMforge;
+
+std::string tmp(const std::string& name) { return ::testing::TempDir() + "/casebase_cli_" + name; }
+const std::string kGoto = std::string(MFORGE_SOURCE_DIR) + "/bench/missions/goto.cdl";
+
+// A 100 x 100 m field with goto.cdl's start (5, 50) and goal (95, 50) kept clear, and a GoTo run
+// across it logged with its obstacles (10 m sensor range).
+struct Logged {
+  std::string field = tmp("field.ovl");
+  std::string log = tmp("run.jsonl");
+  bool ok = false;
+  Logged() {
+    ok = runMforge("sim field --density 0.1 --size 100x100 --seed 7 --start 5,50 --goal 95,50 -o " + field).code == 0 &&
+         runMforge("run " + kGoto + " --world " + field + " --max-steps 1500 --sensor-range 10 --log " + log +
+                   " --log-obstacles").code == 0;
+  }
+};
+
+const Logged& logged() {
+  static Logged l;
+  return l;
+}
+
+TEST(CasebaseCli, TrainShowEval) {
+  const Logged& l = logged();
+  ASSERT_TRUE(l.ok);
+  std::string cases = tmp("cases.json"), again = tmp("again.json"), svg = tmp("cases.svg");
+  auto t = runMforge("casebase train " + l.log + " -o " + cases + " --json");
+  ASSERT_EQ(t.code, 0) << t.out;
+  auto tj = nlohmann::json::parse(t.out);
+  EXPECT_GT(tj["records"].get<long>(), 100);
+  EXPECT_GE(tj["cases"].get<int>(), 1);
+  EXPECT_LE(tj["cases"].get<int>(), 10);
+  ASSERT_EQ(runMforge("casebase train " + l.log + " -o " + again).code, 0);
+  EXPECT_EQ(readText(cases), readText(again));  // deterministic
+
+  auto s = runMforge("casebase show " + cases + " --svg " + svg);
+  ASSERT_EQ(s.code, 0);
+  EXPECT_NE(s.out.find("success"), std::string::npos);
+  std::string picture = readText(svg);
+  EXPECT_EQ(picture.rfind("<svg", 0), 0u);
+  auto sj = nlohmann::json::parse(runMforge("casebase show " + cases + " --json").out);
+  ASSERT_EQ(sj["cases"].size(), tj["cases"].get<std::size_t>());
+  EXPECT_EQ(sj["cases"][0]["traversability"].size(), 4u);
+  // One glyph (group) per case.
+  std::size_t groups = 0;
+  for (std::size_t p = picture.find("<g>"); p != std::string::npos; p = picture.find("<g>", p + 1)) ++groups;
+  EXPECT_EQ(groups, sj["cases"].size());
+
+  auto e = runMforge("casebase eval " + cases + " --world " + l.field + " --runs 2 --max-steps 3000 --json");
+  ASSERT_EQ(e.code, 0) << e.out;
+  auto ej = nlohmann::json::parse(e.out);
+  EXPECT_EQ(ej["runs"].get<int>(), 2);
+  EXPECT_EQ(ej["per_run"].size(), 2u);
+  int solved = 0;
+  for (const auto& r : ej["per_run"]) {
+    solved += r["completed"].get<bool>();
+    EXPECT_GT(r["distance"].get<double>(), 0.0);
+  }
+  EXPECT_EQ(ej["solved"].get<int>(), solved);
+  auto g = runMforge("casebase eval " + cases + " --density 0.05 --size 60x60 --runs 2 --seed 3 --json");
+  ASSERT_EQ(g.code, 0) << g.out;
+  EXPECT_EQ(nlohmann::json::parse(g.out)["per_run"].size(), 2u);
+  EXPECT_EQ(g.out, runMforge("casebase eval " + cases + " --density 0.05 --size 60x60 --runs 2 --seed 3 --json").out);
+}
+
+TEST(CasebaseCli, ContinuesFromALibraryAndWritesMissionLabText) {
+  const Logged& l = logged();
+  ASSERT_TRUE(l.ok);
+  std::string first = tmp("first.json"), text = tmp("lib.cases"), cont = tmp("cont.json");
+  ASSERT_EQ(runMforge("casebase train " + l.log + " -o " + first).code, 0);
+  ASSERT_EQ(runMforge("casebase train " + l.log + " -o " + text).code, 0);
+  EXPECT_NE(readText(text).find("- Features Vector Size"), std::string::npos);
+  auto c = runMforge("casebase train " + l.log + " --from " + first + " -o " + cont + " --json");
+  ASSERT_EQ(c.code, 0);
+  auto a = nlohmann::json::parse(readText(first)), b = nlohmann::json::parse(readText(cont));
+  // The second pass meets the same situations again: the first library's cases are used more.
+  EXPECT_GT(b["cases"][0]["uses"].get<long>(), a["cases"][0]["uses"].get<long>());
+}
+
+TEST(CasebaseCli, BadInputIsExit3WithALocation) {
+  const Logged& l = logged();
+  ASSERT_TRUE(l.ok);
+  std::string bad = tmp("bad.jsonl"), plain = tmp("plain.jsonl");
+  std::string text = readText(l.log);
+  std::size_t second = text.find('\n') + 1;
+  std::ofstream(bad, std::ios::binary) << text.substr(0, second) << "{\"type\": \"step\", oops}\n";
+  auto r = runMforge("casebase train " + bad + " -o " + tmp("x.json"), true);
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.out.find(bad + ":2:"), std::string::npos) << r.out;
+  // A log written without --log-obstacles names the flag.
+  ASSERT_EQ(runMforge("run " + kGoto + " --world " + l.field + " --max-steps 200 --sensor-range 10 --log " + plain).code, 0);
+  auto p = runMforge("casebase train " + plain + " -o " + tmp("y.json"), true);
+  EXPECT_EQ(p.code, 3);
+  EXPECT_NE(p.out.find("--log-obstacles"), std::string::npos) << p.out;
+  EXPECT_EQ(runMforge("casebase train " + l.log + " -o " + tmp("z.json") + " --regions 0").code, 2);
+  EXPECT_EQ(runMforge("casebase eval " + tmp("missing.json") + " --density 0.1").code, 3);
+  EXPECT_EQ(runMforge("casebase eval " + tmp("first.json") + " --world a.ovl --density 0.1").code, 2);
+}
+
+}  // namespace
