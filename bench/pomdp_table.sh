@@ -36,7 +36,7 @@ PROBLEMS=(
   echo "$(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2 | sed 's/^ //'), $(free -g | awk '/Mem:/{print $2}') GiB; $(date -u +%Y-%m-%d)."
   echo "Each row is one \`mforge pomdp solve MODEL --time-limit T\` run; the limit covers the whole"
   echo "command (search, policy-graph construction and improvement, exact evaluation, writing)."
-  echo "*graph value* is the exact value from b0 of the emitted closed policy graph (UMFPACK);"
+  echo "*graph value* is the exact value from b0 of the emitted closed policy graph (block substitution, UMFPACK or Gauss–Seidel: docs/solver.md);"
   echo "*1% time* is when the lower bound first came within 1% of its final value."
   echo
   echo "| problem | limit (s) | target | 1% time (s) | lower | upper | #alpha | graph nodes | graph value | total (s) | peak RSS (MB) | met |"

@@ -13,7 +13,7 @@ PACKAGES=(
   libompl-dev libboost-filesystem-dev libboost-serialization-dev libboost-system-dev
   libcli11-dev nlohmann-json3-dev libfmt-dev libsimdjson-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
-  graphviz time
+  graphviz time jq
   # `mforge runtime emit`: cross-build the emitted program for aarch64 and replay it under qemu
   # (tests/emit_test.cpp skips those tests when either is missing).
   g++-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user

@@ -262,13 +262,21 @@ TEST(EmitCli, UnknownRobotExits3AndNamesTheRobots) {
 }
 
 // Learning momentum is not carried by the tables yet: refused, not emitted without it.
-TEST(EmitCli, LearningMomentumMissionIsRefused) {
-  std::string lm = std::string(MFORGE_SHARED_DIR) + "/missionlab/demos/mars_demos/sample_lm.cdl";
-  if (!fs::exists(lm)) GTEST_SKIP() << "no " << lm;
-  auto r = runMforge("runtime emit " + lm + " -o " + tmp("lm_prog"), true);
-  EXPECT_EQ(r.code, 3) << r.out;
-  EXPECT_NE(r.out.find("learning momentum"), std::string::npos) << r.out;
-  EXPECT_FALSE(fs::exists(tmp("lm_prog")));
+// Learning momentum on the robot: its gains adapt from the robot's own motion, and the recorded
+// config line carries the strategy and the largest persistence, so the replay is still exact.
+TEST(EmitDemo, SampleLmWithSqueezingReplaysByteForByte) {
+  std::string demo = std::string(MFORGE_SHARED_DIR) + "/missionlab/demos/mars_demos";
+  if (!fs::exists(demo + "/sample_lm.cdl")) GTEST_SKIP() << "no " << demo;
+  if (!onPath("make") || !onPath("g++")) GTEST_SKIP() << "make or g++ not installed";
+  std::string mission = demo + "/sample_lm.cdl";
+  auto e = runMforge("runtime emit " + mission + " -o " + tmp("lm_probe") + " --json");
+  ASSERT_EQ(e.code, 0) << e.out;
+  std::string robot = nlohmann::json::parse(e.out)["robot"].get<std::string>();
+  Recorded rec = record("lm", mission, demo + "/sample_lm.ovl",
+                        "--max-steps 1500 --seed 5 --lm-strategy squeeze --lm-max-persistence 10", robot);
+  EXPECT_NE(mforge::testing::readText(rec.sensors).find("lm_strategy=squeeze lm_max_persistence=10"), std::string::npos);
+  std::string dir = emitInto("lm", mission, robot);
+  buildAndReplay(dir, rec, "", "");
 }
 
 TEST(EmitCli, HelpDescribesTheVerb) {

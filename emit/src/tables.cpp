@@ -46,6 +46,7 @@ void fields(V& v, const rt::Program& p) {
   v("uses_past_grid", p.uses_past_grid);
   v("max_obstacle_range", p.max_obstacle_range);
   v("max_object_range", p.max_object_range);
+  v("uses_lm", p.uses_lm);
 }
 
 template <class V>
@@ -100,6 +101,7 @@ void fields(V& v, const rt::SchemaNode& s) {
   v("remove_these", s.remove_these);
   v("persistence", s.persistence);
   v("mark", s.mark);
+  v("lm", s.lm);
 }
 
 template <class V>

@@ -190,14 +190,27 @@ TEST(LineProtocol, ConfigAndHeaderRoundTrip) {
   rt::ExecutorConfig c;
   c.seed = 0xfedcba9876543210ull;
   c.max_sensor_age = 2.5;
+  c.lm.strategy = rt::LmStrategy::kSqueezing;
+  c.lm.max_persistence = 10;
+  c.q_gamma = 0.75;
   char buf[256];
   std::size_t n = lp::formatConfig(c, buf, sizeof buf);
-  EXPECT_EQ(std::string(buf, n), "config seed=18364758544493064720 max_sensor_age=2.5");
+  EXPECT_EQ(std::string(buf, n),
+            "config seed=18364758544493064720 max_sensor_age=2.5 lm_strategy=squeeze lm_max_persistence=10 q_gamma=0.75");
   rt::ExecutorConfig d;
   lp::ParseError err;
   ASSERT_TRUE(lp::parseConfig(buf, n, d, err)) << err.message;
   EXPECT_EQ(d.seed, c.seed);
   EXPECT_EQ(d.max_sensor_age, c.max_sensor_age);
+  EXPECT_EQ(d.lm.strategy, c.lm.strategy);
+  EXPECT_EQ(d.lm.max_persistence, c.lm.max_persistence);
+  EXPECT_EQ(d.q_gamma, c.q_gamma);
+  // Out-of-range learning settings are rejected at their value.
+  const char* bad = "config lm_strategy=sideways";
+  EXPECT_FALSE(lp::parseConfig(bad, std::strlen(bad), d, err));
+  EXPECT_EQ(err.col, 20);
+  const char* zero = "config lm_max_persistence=0";
+  EXPECT_FALSE(lp::parseConfig(zero, std::strlen(zero), d, err));
   n = lp::formatHeader(buf, sizeof buf);
   int version = 0;
   ASSERT_TRUE(lp::parseHeader(buf, n, version, err));

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <Eigen/LU>
+
 #include "mforge/pomdp/evaluate.hpp"
 #include "mforge/pomdp/policy_graph.hpp"
 #include "mforge/pomdp/solver.hpp"
@@ -102,6 +104,72 @@ TEST(PolicyGraph, SolverGraphOnTigerIsSmallAndNearOptimal) {
   auto ev = evaluateExact(m, g);
   ASSERT_TRUE(ev.ok());
   EXPECT_GE(ev->start_value, 19.3);
+}
+
+}  // namespace
+}  // namespace mforge::pomdp
+
+namespace mforge::pomdp {
+namespace {
+
+// Dense oracle: the whole |N|·|S| system solved by a dense LU, independent of the block order.
+Eigen::MatrixXd denseValues(const Model& m, const PolicyGraph& g) {
+  const int S = m.numStates(), N = g.size();
+  Eigen::MatrixXd A = Eigen::MatrixXd::Identity(N * S, N * S);
+  Eigen::VectorXd r(N * S);
+  for (int n = 0; n < N; ++n) {
+    const int a = g.nodes[n].action;
+    for (int s = 0; s < S; ++s) {
+      r[n * S + s] = m.reward(s, a);
+      for (SparseMatrix::InnerIterator t(m.transition[a], s); t; ++t)
+        for (SparseMatrix::InnerIterator o(m.observation[a], t.col()); o; ++o)
+          A(n * S + s, g.nodes[n].successor[o.col()] * S + t.col()) -= m.discount * t.value() * o.value();
+    }
+  }
+  Eigen::VectorXd x = A.partialPivLu().solve(r);
+  Eigen::MatrixXd V(N, S);
+  for (int n = 0; n < N; ++n) V.row(n) = x.segment(n * S, S).transpose();
+  return V;
+}
+
+// A graph with an acyclic chain (solved by substitution), a two-node cycle and self-loops (small
+// factorised blocks): every method and the dense oracle agree on every node's whole vector.
+TEST(PolicyGraph, BlockTriangularEvaluationMatchesADenseSolve) {
+  Model m = testing::randomModel(9, 3, 3, 21, 0.93);
+  PolicyGraph g;
+  g.nodes = {{0, {1, 2, 3}}, {1, {2, 2, 4}}, {2, {3, 4, 3}}, {0, {4, 5, 5}}, {1, {5, 4, 4}}, {2, {5, 5, 5}}, {0, {6, 6, 6}},
+             {1, {7, 7, 6}}};
+  g.start = 0;
+  ASSERT_TRUE(checkClosed(m, g).ok());
+  const Eigen::MatrixXd oracle = denseValues(m, g);
+  for (auto method : {ExactOptions::Method::kAuto, ExactOptions::Method::kDirect, ExactOptions::Method::kIterative}) {
+    ExactOptions eo;
+    eo.method = method;
+    auto ev = evaluateExact(m, g, eo);
+    ASSERT_TRUE(ev.ok()) << ev.error().str();
+    EXPECT_LT((ev->values - oracle).cwiseAbs().maxCoeff(), 1e-8);
+    EXPECT_NEAR(ev->start_value, m.initial_belief.dot(oracle.row(0).transpose()), 1e-8);
+  }
+}
+
+// The record controller realises the lower bound: every vector is the backup of the vectors it
+// points to, so the controller's exact value from b0 equals the bound (up to the blind vectors'
+// convergence), and evaluating it needs no factorisation of a cyclic system larger than one node.
+TEST(PolicyGraph, RecordControllerValueEqualsTheLowerBound) {
+  Model m = testing::randomModel(12, 3, 3, 31, 0.95);
+  SolverOptions opt;
+  opt.time_limit_s = 0;
+  opt.max_backups = 1500;
+  opt.explore_beliefs = 300;
+  auto sol = solve(m, opt);
+  ASSERT_TRUE(sol.ok());
+  int start = 0;
+  lowerValue(sol->alphas, sol->start, &start);
+  PolicyGraph rec = graphFromRecords(m, sol->records, sol->alpha_record[start]);
+  ASSERT_TRUE(checkClosed(m, rec).ok());
+  auto ev = evaluateExact(m, rec);
+  ASSERT_TRUE(ev.ok());
+  EXPECT_NEAR(ev->start_value, sol->summary.lower_bound, 1e-7 * std::max(1.0, std::abs(sol->summary.lower_bound)));
 }
 
 }  // namespace

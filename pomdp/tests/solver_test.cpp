@@ -168,5 +168,27 @@ TEST(Solver, RejectsUndiscountedModels) {
   EXPECT_NE(sol.error().message.find("discount"), std::string::npos);
 }
 
+// The exploration walk is seeded: the same seed repeats the run exactly, and every vector the
+// record controller is made of stays a lower bound whatever the seed.
+TEST(Solver, ExplorationIsSeededAndKeepsTheBounds) {
+  Model m = testing::randomModel(14, 3, 3, 77, 0.95);
+  SolverOptions opt;
+  opt.time_limit_s = 0;
+  opt.max_backups = 800;
+  opt.precision = 1e-9;
+  opt.explore_beliefs = 200;
+  opt.seed = 5;
+  auto a = solve(m, opt), b = solve(m, opt);
+  opt.seed = 6;
+  auto c = solve(m, opt);
+  ASSERT_TRUE(a.ok() && b.ok() && c.ok());
+  EXPECT_EQ(a->summary.lower_bound, b->summary.lower_bound);
+  ASSERT_EQ(a->alphas.size(), b->alphas.size());
+  for (std::size_t k = 0; k < a->alphas.size(); ++k) EXPECT_EQ(a->alphas[k].values, b->alphas[k].values);
+  for (const auto* s : {&*a, &*c}) EXPECT_LE(s->summary.lower_bound, s->summary.upper_bound + 1e-9);
+  opt.explore_beliefs = -1;
+  EXPECT_FALSE(opt.validate().ok());
+}
+
 }  // namespace
 }  // namespace mforge::pomdp

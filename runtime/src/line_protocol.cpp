@@ -270,6 +270,12 @@ std::size_t formatConfig(const ExecutorConfig& config, char* buf, std::size_t ca
   w.unsignedInteger(config.seed, false);
   w.str(" max_sensor_age=");
   w.number(config.max_sensor_age, false);
+  w.str(" lm_strategy=");
+  w.str(config.lm.strategy == LmStrategy::kSqueezing ? "squeeze" : "balloon");
+  w.str(" lm_max_persistence=");
+  w.unsignedInteger(static_cast<std::uint64_t>(config.lm.max_persistence), false);
+  w.str(" q_gamma=");
+  w.number(config.q_gamma, false);
   return w.finish();
 }
 
@@ -364,6 +370,18 @@ bool parseConfig(const char* line, std::size_t len, ExecutorConfig& config, Pars
     } else if (key.is("max_sensor_age")) {
       if (!r.number(value, c.max_sensor_age, "expected max_sensor_age (seconds)")) return false;
       if (!(c.max_sensor_age >= 0.0)) return r.fail(value.p, "max_sensor_age must be a non-negative number");
+    } else if (key.is("lm_strategy")) {
+      if (value.is("balloon")) c.lm.strategy = LmStrategy::kBallooning;
+      else if (value.is("squeeze")) c.lm.strategy = LmStrategy::kSqueezing;
+      else return r.fail(value.p, "expected lm_strategy=balloon or lm_strategy=squeeze");
+    } else if (key.is("lm_max_persistence")) {
+      std::uint64_t n = 0;
+      if (!r.unsigned64(value, n, "expected lm_max_persistence (cycles)")) return false;
+      if (n < 1 || n > 1000000) return r.fail(value.p, "lm_max_persistence must be in [1, 1000000]");
+      c.lm.max_persistence = static_cast<int>(n);
+    } else if (key.is("q_gamma")) {
+      if (!r.number(value, c.q_gamma, "expected q_gamma (a discount in [0, 1])")) return false;
+      if (!(c.q_gamma >= 0.0 && c.q_gamma <= 1.0)) return r.fail(value.p, "q_gamma must be in [0, 1]");
     } else {
       return r.fail(t.p, "unknown config key");
     }
