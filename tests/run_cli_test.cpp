@@ -210,3 +210,59 @@ TEST(RunCli, SampleHospitalReachesItsLastState) {
 }
 
 }  // namespace
+
+namespace {
+
+// Issue 4, must-show 1: MissionLab demos run in their own worlds with a fixed seed, complete, and
+// every robot enters every state of its FSA; collisions are reported per robot.
+struct Demo {
+  const char* dir;      // under missionlab/demos
+  const char* mission;
+  const char* world;
+  int robots;
+};
+
+void PrintTo(const Demo& d, std::ostream* os) { *os << d.dir << "/" << d.mission; }
+
+class RunDemo : public ::testing::TestWithParam<Demo> {};
+
+TEST_P(RunDemo, CompletesAndEntersEveryState) {
+  const Demo& d = GetParam();
+  std::string dir = std::string(MFORGE_SHARED_DIR) + "/missionlab/demos/" + d.dir;
+  if (!std::filesystem::exists(dir + "/" + d.mission)) GTEST_SKIP() << "no " << dir;
+  RunCmd r = runMforge("run " + dir + "/" + d.mission + " --world " + dir + "/" + d.world +
+                       " --max-steps 20000 --seed 1 --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j["completed"].get<bool>());
+  ASSERT_EQ(j["robots"].size(), static_cast<std::size_t>(d.robots));
+  for (const auto& robot : j["robots"]) {
+    EXPECT_EQ(robot["states_visited"], robot["states_total"]) << robot["name"];
+    EXPECT_TRUE(robot.contains("collisions")) << robot["name"];
+  }
+  EXPECT_EQ(j["states_visited"], j["states_total"]);
+}
+
+INSTANTIATE_TEST_SUITE_P(MustShow, RunDemo,
+                         ::testing::Values(Demo{"usability_demos-2000", "sample_coc.cdl", "gt_campus.ovl", 1},
+                                           Demo{"usability_demos-2000", "sample_airport.cdl", "airport.ovl", 2},
+                                           Demo{"usability_demos-1997/Task1", "example.cdl", "World_A.ovl", 1}),
+                         [](const ::testing::TestParamInfo<Demo>& info) {
+                           std::string name = info.param.mission;
+                           return name.substr(0, name.find('.'));
+                         });
+
+// Task1 with our library: the robot detects the flag, picks it up and carries it to Home_Base (the
+// mission's last rule fires only near the base, after the pick-up state).
+TEST(RunCli, Task1PicksUpTheFlagAndBringsItHome) {
+  std::string dir = std::string(MFORGE_SHARED_DIR) + "/missionlab/demos/usability_demos-1997/Task1";
+  if (!std::filesystem::exists(dir + "/example.cdl")) GTEST_SKIP() << "no " << dir;
+  RunCmd r = runMforge("run " + dir + "/example.cdl --world " + dir + "/World_A.ovl --max-steps 20000 --seed 1 --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["robots"].size(), 1u);
+  EXPECT_TRUE(j["completed"].get<bool>());
+  EXPECT_GE(j["robots"][0]["picked_up"].get<int>(), 1);
+}
+
+}  // namespace
