@@ -279,6 +279,69 @@ TEST(EmitDemo, SampleLmWithSqueezingReplaysByteForByte) {
   buildAndReplay(dir, rec, "", "");
 }
 
+// QLEARN on the robot: the learner's tables (inputs, society, reinforcers, Q-table size) are carried;
+// the emitted program draws the same initial Q-values from the recorded seed and learns online
+// exactly as the simulator's executor did.
+TEST(EmitDemo, QLearnRobotReplaysByteForByte) {
+  if (!onPath("make") || !onPath("g++")) GTEST_SKIP() << "make or g++ not installed";
+  const std::string mission = tmp("qlearn.cdl"), world = tmp("qlearn.ovl");
+  spit(mission, R"CDL(bindArch AuRA.urban;
+instBP<1,1> |The Wheels Binding Point| $BP from movement(
+  v<0,0> = ,
+  bound_to = base:DRIVE(
+        v<1,1> = QLEARN(
+            triggers[$T0]<1,1> = [
+                %Goal_Location = {10, 10},
+                %Goal_Tolerance = {1.0}
+,
+              AtGoal]<1,1>
+,
+            triggers[$T1]<1,1> = [
+                %Goal_Location = {16, 10},
+                %Goal_Tolerance = {1.0}
+,
+              AtGoal]<1,1>
+,
+            society[$A]<1,1> = [
+                %Goal_Location = {10, 10}
+,
+              GoTo]<1,1>
+,
+            society[$B]<1,1> = [
+                %Goal_Location = {16, 10}
+,
+              GoTo]<1,1>
+,
+            reinforcers[$R1] = {-1000,1,10},
+            ActionTimeout = {20},
+            alpha = {0.2},
+            random = {0.3})<1,1>
+,
+        max_vel = {0.5},
+        base_vel = {0.2},
+        cautious_vel = {0.05},
+        cautious_mode = {false})<1,1>|The Wheel Actuator|
+);
+instBP<1,1> $R from vehicle(
+  bound_to = qRobot:DEFAULT_ROBOT(
+qRobot:[
+          $BP]
+)<1,1>|Individual Robot|
+);
+NoName:[
+[
+    $R]<1,1>|Group of Robots|
+]<1,1>
+)CDL");
+  spit(world, "MISSION-AREA 30 20\nCONTROL MEASURES:\nPP StartPlace 10 10 0.2\n");
+  auto e = runMforge("runtime emit " + mission + " -o " + tmp("qlearn_probe") + " --json");
+  ASSERT_EQ(e.code, 0) << e.out;
+  std::string robot = nlohmann::json::parse(e.out)["robot"].get<std::string>();
+  Recorded rec = record("qlearn", mission, world, "--max-steps 400 --seed 11", robot);
+  std::string dir = emitInto("qlearn", mission, robot);
+  buildAndReplay(dir, rec, "", "");
+}
+
 TEST(EmitCli, HelpDescribesTheVerb) {
   auto r = runMforge("runtime emit --help");
   EXPECT_EQ(r.code, 0);

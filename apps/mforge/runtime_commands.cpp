@@ -58,9 +58,7 @@ int runEmit(const EmitArgs& a) {
 
   // The table writer (emit/src/tables.cpp) does not list the learning fields yet: refuse rather than
   // emit a program that would silently run without them. Remove a line here once its fields are listed.
-  const char* missing = !program.qlearners.empty() ? "QLEARN"
-                        : program.uses_cbr           ? "CBR (GoTo_CBR)"
-                                                     : nullptr;
+  const char* missing = program.uses_cbr ? "CBR (GoTo_CBR)" : nullptr;
   if (missing)
     return fail(badInput({robot.where.file, robot.where.line, robot.where.col},
                          fmt::format("runtime emit cannot carry {} to the robot yet", missing)));

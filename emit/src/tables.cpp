@@ -47,6 +47,35 @@ void fields(V& v, const rt::Program& p) {
   v("max_obstacle_range", p.max_obstacle_range);
   v("max_object_range", p.max_object_range);
   v("uses_lm", p.uses_lm);
+  v("qlearn_triggers", p.qlearn_triggers);
+  v("qlearn_actions", p.qlearn_actions);
+  v("q_values", p.q_values);  // sized by compile(); Executor::init draws the initial values
+}
+
+template <class V>
+void fields(V& v, const rt::QLearnEntry& q) {
+  v("first_trigger", q.first_trigger);
+  v("num_triggers", q.num_triggers);
+  v("first_trigger_node", q.first_trigger_node);
+  v("num_trigger_nodes", q.num_trigger_nodes);
+  v("first_action", q.first_action);
+  v("num_actions", q.num_actions);
+  v("first_reinforcer", q.first_reinforcer);
+  v("num_reinforcers", q.num_reinforcers);
+  v("num_states", q.num_states);
+  v("first_q", q.first_q);
+  v("action_timeout", q.action_timeout);
+  v("alpha", q.alpha);
+  v("alpha_decay", q.alpha_decay);
+  v("epsilon", q.epsilon);
+  v("epsilon_decay", q.epsilon_decay);
+}
+
+template <class V>
+void fields(V& v, const rt::QReinforcer& r) {
+  v("state", r.state);
+  v("action", r.action);
+  v("value", r.value);
 }
 
 template <class V>
@@ -112,6 +141,7 @@ void fields(V& v, const rt::Behavior& b) {
   v("sub_fsa", b.sub_fsa);
   v("range", b.range);
   v("classes", b.classes);
+  v("qlearn", b.qlearn);
 }
 
 // The tables of Program: (member, element type name, rows).
@@ -123,6 +153,8 @@ void forEachTable(const rt::Program& p, F&& table) {
   table("triggers", "TriggerNode", p.triggers);
   table("schemas", "SchemaNode", p.schemas);
   table("behaviors", "Behavior", p.behaviors);
+  table("qlearners", "QLearnEntry", p.qlearners);
+  table("reinforcers", "QReinforcer", p.reinforcers);
 }
 
 // ---- literals --------------------------------------------------------------------------------
