@@ -342,6 +342,31 @@ NoName:[
   buildAndReplay(dir, rec, "", "");
 }
 
+// CBR on the robot: the case library and the controller's settings are compiled into the tables. The
+// selector's noise, Gaussian draws and exp/log run on the runtime's own routines, so the aarch64
+// build under qemu replays the x86-64 simulator's commands too.
+TEST(EmitDemo, SampleCbrReplaysByteForByteNativeAndOnAarch64) {
+  std::string demo = std::string(MFORGE_SHARED_DIR) + "/missionlab/demos/mars_demos";
+  if (!fs::exists(demo + "/sample_cbr_behavioral_select.cdl")) GTEST_SKIP() << "no " << demo;
+  if (!onPath("make") || !onPath("g++")) GTEST_SKIP() << "make or g++ not installed";
+  std::string mission = demo + "/sample_cbr_behavioral_select.cdl";
+  std::string cases = " --cases " + demo + "/cbr_behavioral_select.cases";
+  auto e = runMforge("runtime emit " + mission + cases + " -o " + tmp("cbr_probe") + " --json");
+  ASSERT_EQ(e.code, 0) << e.out;
+  std::string robot = nlohmann::json::parse(e.out)["robot"].get<std::string>();
+  Recorded rec = record("cbr", mission, demo + "/sample_cbr_behavioral_select.ovl", "--seed 3" + cases, robot);
+  std::string dir = tmp("cbr_prog");
+  fs::remove_all(dir);
+  ASSERT_EQ(runMforge("runtime emit " + mission + cases + " -o " + dir).code, 0);
+  buildAndReplay(dir, rec, "", "");
+  if (!onPath("aarch64-linux-gnu-g++") || !onPath("qemu-aarch64") || !fs::exists("/usr/aarch64-linux-gnu"))
+    GTEST_SKIP() << "aarch64-linux-gnu-g++ or qemu-aarch64 not installed (scripts/install-deps.sh)";
+  std::string arm = tmp("cbr_prog_arm");
+  fs::remove_all(arm);
+  ASSERT_EQ(runMforge("runtime emit " + mission + cases + " -o " + arm).code, 0);
+  buildAndReplay(arm, rec, "CXX=aarch64-linux-gnu-g++", "qemu-aarch64 -L /usr/aarch64-linux-gnu ");
+}
+
 TEST(EmitCli, HelpDescribesTheVerb) {
   auto r = runMforge("runtime emit --help");
   EXPECT_EQ(r.code, 0);

@@ -3,11 +3,13 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "mforge/runtime/program.hpp"
 #include "mforge/support/error.hpp"
 
 namespace mforge::cli {
@@ -34,6 +36,14 @@ void printJson(const nlohmann::ordered_json& object);
 // Writes an artifact atomically, refusing to overwrite any of `inputs`.
 Expected<void> writeArtifact(const std::string& path, const std::string& content,
                              const std::vector<std::string>& inputs = {});
+
+// GoTo_CBR's case library for `mission`: `cases` (.cases or .json) if given, else, when the mission has
+// a CBR state, MissionLab's fixed cbr_behavioral_select.cases beside the mission file (MissionLab's
+// controller opens that name in the robot's working directory); no library when there is neither (the
+// runtime's load error then names what is missing). Checks the library's region count against
+// `num_regions`. Shared by `mforge run` and `mforge runtime emit` (run_commands.cpp).
+Expected<std::optional<std::vector<runtime::CbrCase>>> loadCaseLibraryFor(const std::string& cases, const std::string& mission_path,
+                                                                          const runtime::Mission& mission, int num_regions);
 
 // One registration function per tool, each in its own <tool>_commands.cpp.
 void registerPomdpCommands(CLI::App& app, Dispatcher& dispatcher);

@@ -48,33 +48,10 @@ struct RunArgs {
   bool cbr_sqrt = false;
 };
 
-// GoTo_CBR's case library: --cases FILE (.cases or .json), else, when the mission has a CBR state,
-// MissionLab's fixed cbr_behavioral_select.cases next to the mission (MissionLab's controller opens that
-// name in the robot's working directory). With neither, the runtime's load error names what is missing.
 Expected<void> loadCases(const RunArgs& a, const runtime::Mission& mission, sim::RunOptions& o) {
-  std::string path = a.cases;
-  if (path.empty()) {
-    bool cbr = false;
-    for (const runtime::Fsa* f : mission.allFsas())
-      for (const runtime::State& s : f->states) cbr = cbr || s.assemblage == "GoTo_CBR" || s.assemblage == "GoToOutdoor_CBR";
-    for (const runtime::Robot& r : mission.robots)
-      for (const runtime::Output& out : r.outputs)
-        cbr = cbr || out.controller.agent == "GoTo_CBR" || out.controller.agent == "GoToOutdoor_CBR";
-    if (!cbr) return {};
-    std::filesystem::path beside = std::filesystem::path(a.mission).parent_path() / casebase::kMissionLabCasesFile;
-    if (!std::filesystem::exists(beside)) return {};
-    path = beside.string();
-    std::fprintf(stderr, "using the case library %s (MissionLab's file name; --cases FILE chooses another)\n",
-                 path.c_str());
-  }
-  auto lib = casebase::readCaseLibraryFile(path);
-  if (!lib) return lib.error();
-  if (lib->numRegions() != 0 && lib->numRegions() != o.cbr.features.num_regions)
-    return Error{ErrorCode::kBadInput,
-                 fmt::format("the case library has {} regions per case; the CBR controller uses {}", lib->numRegions(),
-                             o.cbr.features.num_regions),
-                 SourceLocation{path, 0, 0}};
-  o.cbr_cases = casebase::toRuntimeCases(*lib);
+  auto cases = loadCaseLibraryFor(a.cases, a.mission, mission, o.cbr.features.num_regions);
+  if (!cases) return cases.error();
+  if (*cases) o.cbr_cases = std::move(**cases);
   return {};
 }
 
@@ -406,6 +383,33 @@ void registerRunCommands(CLI::App& app, Dispatcher& dispatcher) {
                 "Write each robot's line-protocol streams to DIR/<robot>/{sensors,commands}.txt (replay with runtime emit)");
   c->add_flag("--json", a->json, "Print a JSON summary on stdout");
   dispatcher.bind(c, [a] { return runRun(*a); });
+}
+
+Expected<std::optional<std::vector<runtime::CbrCase>>> loadCaseLibraryFor(const std::string& cases, const std::string& mission_path,
+                                                                          const runtime::Mission& mission, int num_regions) {
+  std::string path = cases;
+  if (path.empty()) {
+    bool cbr = false;
+    for (const runtime::Fsa* f : mission.allFsas())
+      for (const runtime::State& s : f->states) cbr = cbr || s.assemblage == "GoTo_CBR" || s.assemblage == "GoToOutdoor_CBR";
+    for (const runtime::Robot& r : mission.robots)
+      for (const runtime::Output& out : r.outputs)
+        cbr = cbr || out.controller.agent == "GoTo_CBR" || out.controller.agent == "GoToOutdoor_CBR";
+    if (!cbr) return std::optional<std::vector<runtime::CbrCase>>{};
+    std::filesystem::path beside = std::filesystem::path(mission_path).parent_path() / casebase::kMissionLabCasesFile;
+    if (!std::filesystem::exists(beside)) return std::optional<std::vector<runtime::CbrCase>>{};
+    path = beside.string();
+    std::fprintf(stderr, "using the case library %s (MissionLab's file name; --cases FILE chooses another)\n",
+                 path.c_str());
+  }
+  auto lib = casebase::readCaseLibraryFile(path);
+  if (!lib) return lib.error();
+  if (lib->numRegions() != 0 && lib->numRegions() != num_regions)
+    return Error{ErrorCode::kBadInput,
+                 fmt::format("the case library has {} regions per case; the CBR controller uses {}", lib->numRegions(),
+                             num_regions),
+                 SourceLocation{path, 0, 0}};
+  return std::optional<std::vector<runtime::CbrCase>>(casebase::toRuntimeCases(*lib));
 }
 
 }  // namespace mforge::cli

@@ -21,6 +21,9 @@ struct EmitArgs {
   std::string out;
   std::string robot;
   std::vector<std::string> libs;
+  std::string cases;  // GoTo_CBR's case library, as `mforge run --cases`
+  bool cbr_learn = false;
+  bool cbr_sqrt = false;
   bool json = false;
 };
 
@@ -51,17 +54,18 @@ int runEmit(const EmitArgs& a) {
                            fmt::format("the mission has no robot '{}' (robots: {})", a.robot, names)));
   }
   const runtime::Robot& robot = mission.robots[static_cast<std::size_t>(index)];
+  // The CBR case library and settings are compiled into the program's tables, exactly as `mforge run`
+  // compiles them for the simulated robot.
+  runtime::CompileInputs inputs;
+  inputs.cbr.learn = a.cbr_learn;
+  inputs.cbr.sqrt_similarity = a.cbr_sqrt;
+  auto cases = loadCaseLibraryFor(a.cases, a.mission, mission, inputs.cbr.features.num_regions);
+  if (!cases) return fail(cases.error());
+  if (*cases) inputs.cbr_cases = &**cases;
   runtime::Program program;
   runtime::LoadError err;
-  if (!runtime::compile(mission, index, program, err))
+  if (!runtime::compile(mission, index, inputs, program, err))
     return fail(badInput({robot.where.file, robot.where.line, robot.where.col}, err.message));
-
-  // The table writer (emit/src/tables.cpp) does not list the learning fields yet: refuse rather than
-  // emit a program that would silently run without them. Remove a line here once its fields are listed.
-  const char* missing = program.uses_cbr ? "CBR (GoTo_CBR)" : nullptr;
-  if (missing)
-    return fail(badInput({robot.where.file, robot.where.line, robot.where.col},
-                         fmt::format("runtime emit cannot carry {} to the robot yet", missing)));
 
   emit::EmitInfo info;
   info.mission_path = a.mission;
@@ -97,6 +101,11 @@ void registerRuntimeCommands(CLI::App& app, Dispatcher& dispatcher) {
   c->add_option("--robot", a->robot, "Robot to emit, by name (default: the first robot of the mission)");
   c->add_option("--lib", a->libs,
                 "Directory of CDL libraries replacing the built-in library; repeatable. Default: $MFORGE_CDL_LIB if set.");
+  c->add_option("--cases", a->cases,
+                "CBR case library for GoTo_CBR (MissionLab .cases or mforge JSON), compiled into the program; "
+                "default: cbr_behavioral_select.cases beside the mission");
+  c->add_flag("--cbr-learn", a->cbr_learn, "CBR online learning on the robot (as mforge run --cbr-learn)");
+  c->add_flag("--cbr-sqrt-similarity", a->cbr_sqrt, "CBR spatial similarity with the seed report's square root");
   c->add_flag("--json", a->json, "Print a JSON summary (dir, robot, files) on stdout");
   dispatcher.bind(c, [a] { return runEmit(*a); });
 }

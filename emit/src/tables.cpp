@@ -6,8 +6,9 @@
 // row declaration, the row values and the copy from row to struct are all generated from that list.
 // To carry a new field to the robot, add one line `v("name", x.name);` to its struct's list (a field
 // of a nested struct is `v("drive.max_vel", p.drive.max_vel)`); a new table of Program is one line in
-// forEachTable(). Supported field types: bool, integers, enums, double, Vec2, std::string, and
-// std::vector of an arithmetic type. Execution state (the fields program.hpp marks "state") is not
+// forEachTable(). Supported field types: bool, integers, enums, double, Vec2, std::string,
+// std::vector of an arithmetic type, and fixed arrays of those scalars (arrayField: one field per
+// element); a nested struct is listed through its dotted paths (see fields(CbrConfig)). Execution state (the fields program.hpp marks "state") is not
 // listed: it starts at its defaults and Executor::init resets it.
 #include <cctype>
 #include <cmath>
@@ -27,6 +28,69 @@ namespace rt = mforge::runtime;
 namespace {
 
 // ---- the fields of each struct (the one place to add a field) -------------------------------
+
+// A fixed-size array member: one field per element, "name[i]".
+template <class V, class T, std::size_t N>
+void arrayField(V& v, const std::string& name, const T (&a)[N]) {
+  for (std::size_t i = 0; i < N; ++i) v(fmt::format("{}[{}]", name, i).c_str(), a[i]);
+}
+
+template <class V>
+void fields(V& v, const rt::CbrConfig& c, const std::string& p) {
+  auto f = [&](const char* name, const auto& x) { v((p + name).c_str(), x); };
+  f("features.num_regions", c.features.num_regions);
+  f("features.inflate", c.features.inflate);
+  f("features.dense_enough", c.features.dense_enough);
+  f("features.max_speed", c.features.max_speed);
+  f("features.short_long_window", c.features.short_long_window);
+  f("features.short_short_window", c.features.short_short_window);
+  f("features.long_long_window", c.features.long_long_window);
+  f("features.long_short_window", c.features.long_short_window);
+  f("features.short_start_offset", c.features.short_start_offset);
+  f("features.long_start_offset", c.features.long_start_offset);
+  f("sqrt_similarity", c.sqrt_similarity);
+  f("d_min", c.d_min);
+  f("d_max", c.d_max);
+  f("sigma_spatial", c.sigma_spatial);
+  f("sigma_temporal", c.sigma_temporal);
+  f("sigma_bestness", c.sigma_bestness);
+  f("w_success", c.w_success);
+  f("w_temporal", c.w_temporal);
+  f("w_spatial", c.w_spatial);
+  f("time_units", c.time_units);
+  f("max_apply_time", c.max_apply_time);
+  f("sim_low", c.sim_low);
+  f("sim_high", c.sim_high);
+  f("sim_diff", c.sim_diff);
+  f("long_thresh", c.long_thresh);
+  f("short_thresh", c.short_thresh);
+  f("short_low_thresh", c.short_low_thresh);
+  f("adapt_delta", c.adapt_delta);
+  f("adapt_random", c.adapt_random);
+  f("smooth_f", c.smooth_f);
+  f("learn", c.learn);
+  f("library_cap", c.library_cap);
+  f("round_outputs", c.round_outputs);
+}
+
+template <class V>
+void fields(V& v, const rt::CbrCase& c) {
+  v("id", c.id);
+  v("features.spatial.goal_distance", c.features.spatial.goal_distance);
+  v("features.spatial.num_regions", c.features.spatial.num_regions);
+  arrayField(v, "features.spatial.density", c.features.spatial.density);
+  arrayField(v, "features.spatial.distance", c.features.spatial.distance);
+  v("features.short_term", c.features.short_term);
+  v("features.long_term", c.features.long_term);
+  v("features.case_time", c.features.case_time);
+  arrayField(v, "out", c.out);
+  arrayField(v, "adapt", c.adapt);
+  v("has_adaptation", c.has_adaptation);
+  arrayField(v, "adaptation", c.adaptation);
+  v("success", c.success);
+  v("heur_thresh", c.heur_thresh);
+  v("improvement", c.improvement);
+}
 
 template <class V>
 void fields(V& v, const rt::Program& p) {
@@ -50,6 +114,8 @@ void fields(V& v, const rt::Program& p) {
   v("qlearn_triggers", p.qlearn_triggers);
   v("qlearn_actions", p.qlearn_actions);
   v("q_values", p.q_values);  // sized by compile(); Executor::init draws the initial values
+  v("uses_cbr", p.uses_cbr);
+  fields(v, p.cbr, "cbr.");
 }
 
 template <class V>
@@ -131,6 +197,7 @@ void fields(V& v, const rt::SchemaNode& s) {
   v("persistence", s.persistence);
   v("mark", s.mark);
   v("lm", s.lm);
+  v("cbr", s.cbr);
 }
 
 template <class V>
@@ -142,6 +209,8 @@ void fields(V& v, const rt::Behavior& b) {
   v("range", b.range);
   v("classes", b.classes);
   v("qlearn", b.qlearn);
+  v("cbr_goal", b.cbr_goal);
+  v("cbr_range", b.cbr_range);
 }
 
 // The tables of Program: (member, element type name, rows).
@@ -155,6 +224,7 @@ void forEachTable(const rt::Program& p, F&& table) {
   table("behaviors", "Behavior", p.behaviors);
   table("qlearners", "QLearnEntry", p.qlearners);
   table("reinforcers", "QReinforcer", p.reinforcers);
+  table("cbr_cases", "CbrCase", p.cbr_cases);
 }
 
 // ---- literals --------------------------------------------------------------------------------
@@ -207,10 +277,13 @@ struct IsVector<std::vector<T>> : std::true_type {};
 
 // ---- the three passes over a field list ------------------------------------------------------
 
+// "cbr.features.inflate" -> cbr_features_inflate, "out[3]" -> out_3.
 std::string memberName(const char* path) {
-  std::string s = path;
-  for (char& c : s)
-    if (c == '.') c = '_';
+  std::string s;
+  for (const char* c = path; *c; ++c) {
+    if (*c == '.' || *c == '[') s += '_';
+    else if (*c != ']') s += *c;
+  }
   return s;
 }
 
@@ -270,7 +343,7 @@ struct CopyPass {
     else if constexpr (IsVector<T>::value)
       out += fmt::format("{}if (r.{}_size) o.{}.assign(r.{}, r.{} + r.{}_size);\n", indent, m, path, m, m, m);
     else
-      out += fmt::format("{}o.{} = static_cast<decltype(o.{})>(r.{});\n", indent, path, path, m);
+      out += fmt::format("{}o.{} = static_cast<std::remove_reference_t<decltype(o.{})>>(r.{});\n", indent, path, path, m);
   }
 };
 
@@ -331,7 +404,7 @@ std::string writeTables(const rt::Program& program, const EmitInfo& info) {
                      info.mission_path, info.robot_name);
   out += "// The robot's compiled Program as constant tables, and buildProgram(), which rebuilds it at start-up\n";
   out += "// (the only allocation; no parsing). The table writer is emit/src/tables.cpp in mforge.\n";
-  out += "#include \"mission_tables.hpp\"\n\n#include <cstddef>\n#include <limits>\n\n";
+  out += "#include \"mission_tables.hpp\"\n\n#include <cstddef>\n#include <limits>\n#include <type_traits>\n\n";
   out += "namespace mforge::emitted {\n\nusing namespace mforge::runtime;\n\nnamespace {\n\n";
   out += rows;
   out += "}  // namespace\n\n";
