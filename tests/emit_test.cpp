@@ -340,6 +340,20 @@ NoName:[
   Recorded rec = record("qlearn", mission, world, "--max-steps 400 --seed 11", robot);
   std::string dir = emitInto("qlearn", mission, robot);
   buildAndReplay(dir, rec, "", "");
+
+  // A table trained by one run, embedded with --qtable, drives the robot as `mforge run --qtable` does.
+  const std::string q = tmp("qlearn_q.json"), q0 = tmp("qlearn_q0.json");
+  fs::remove(q);
+  ASSERT_EQ(runMforge("run " + mission + " --world " + world + " --max-steps 400 --seed 12 --qtable " + q).code, 0);
+  fs::copy_file(q, q0, fs::copy_options::overwrite_existing);
+  Recorded trained = record("qlearn_trained", mission, world, "--max-steps 400 --seed 11 --qtable " + q, robot);
+  std::string tdir = tmp("qlearn_trained_prog");
+  fs::remove_all(tdir);
+  ASSERT_EQ(runMforge("runtime emit " + mission + " --qtable " + q0 + " -o " + tdir).code, 0);
+  EXPECT_NE(mforge::testing::readText(tdir + "/mission_tables.cpp").find("kTrainedQ0"), std::string::npos);
+  buildAndReplay(tdir, trained, "", "");
+  EXPECT_NE(mforge::testing::readText(trained.commands), mforge::testing::readText(rec.commands));  // the table matters
+  EXPECT_EQ(runMforge("runtime emit " + mission + " --qtable " + tmp("no_such_q.json") + " -o " + tmp("q_missing"), true).code, 3);
 }
 
 // CBR on the robot: the case library and the controller's settings are compiled into the tables. The

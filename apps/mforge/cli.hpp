@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mforge/runtime/program.hpp"
+#include "mforge/sim/run.hpp"
 #include "mforge/support/error.hpp"
 
 namespace mforge::cli {
@@ -44,6 +45,10 @@ Expected<void> writeArtifact(const std::string& path, const std::string& content
 // `num_regions`. Shared by `mforge run` and `mforge runtime emit` (run_commands.cpp).
 Expected<std::optional<std::vector<runtime::CbrCase>>> loadCaseLibraryFor(const std::string& cases, const std::string& mission_path,
                                                                           const runtime::Mission& mission, int num_regions);
+
+// Reads a Q-table file (docs/formats/qtable.md); a file that does not exist is an empty set.
+// Shared by `mforge run --qtable` and `mforge runtime emit --qtable` (run_commands.cpp).
+Expected<std::vector<sim::QTable>> readQTables(const std::string& path);
 
 // One registration function per tool, each in its own <tool>_commands.cpp.
 void registerPomdpCommands(CLI::App& app, Dispatcher& dispatcher);

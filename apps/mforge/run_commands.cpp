@@ -412,4 +412,6 @@ Expected<std::optional<std::vector<runtime::CbrCase>>> loadCaseLibraryFor(const 
   return std::optional<std::vector<runtime::CbrCase>>(casebase::toRuntimeCases(*lib));
 }
 
+Expected<std::vector<sim::QTable>> readQTables(const std::string& path) { return readQTableFile(path); }
+
 }  // namespace mforge::cli

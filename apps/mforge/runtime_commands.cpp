@@ -1,6 +1,7 @@
 // mforge runtime emit: one robot of a CDL mission as a self-contained C++17 project that builds into a
 // program speaking the line protocol (docs/emit.md, docs/formats/line-protocol.md).
 #include <cstdio>
+#include <filesystem>
 #include <cstdlib>
 #include <memory>
 #include <string>
@@ -22,6 +23,7 @@ struct EmitArgs {
   std::string robot;
   std::vector<std::string> libs;
   std::string cases;  // GoTo_CBR's case library, as `mforge run --cases`
+  std::string qtable;  // trained QLEARN tables to load after init, as `mforge run --qtable`
   bool cbr_learn = false;
   bool cbr_sqrt = false;
   bool json = false;
@@ -70,6 +72,23 @@ int runEmit(const EmitArgs& a) {
   emit::EmitInfo info;
   info.mission_path = a.mission;
   info.robot_name = emit::robotName(mission, index);
+  if (!a.qtable.empty()) {
+    if (!std::filesystem::exists(a.qtable)) return fail(badInput({a.qtable, 0, 0}, "no such Q-table file"));
+    auto tables = readQTables(a.qtable);
+    if (!tables) return fail(tables.error());
+    for (const sim::QTable& t : *tables) {
+      if (t.robot != info.robot_name) continue;
+      const auto learners = static_cast<int>(program.qlearners.size());
+      if (t.learner < 0 || t.learner >= learners)
+        return fail(badInput({a.qtable, 0, 0}, fmt::format("Q-table for learner {}: robot '{}' has {} QLEARN coordinator(s)",
+                                                           t.learner, info.robot_name, learners)));
+      const runtime::QLearnEntry& q = program.qlearners[static_cast<std::size_t>(t.learner)];
+      if (t.states != q.num_states || t.actions != q.num_actions)
+        return fail(badInput({a.qtable, 0, 0}, fmt::format("Q-table for learner {} is {}x{}; the mission's is {}x{}",
+                                                           t.learner, t.states, t.actions, q.num_states, q.num_actions)));
+      info.qtables.push_back({t.learner, t.q, t.alpha, t.epsilon});
+    }
+  }
   auto written = emit::writeProject(a.out, emit::emitProject(program, info));
   if (!written) return fail(written.error());
 
@@ -104,6 +123,8 @@ void registerRuntimeCommands(CLI::App& app, Dispatcher& dispatcher) {
   c->add_option("--cases", a->cases,
                 "CBR case library for GoTo_CBR (MissionLab .cases or mforge JSON), compiled into the program; "
                 "default: cbr_behavioral_select.cases beside the mission");
+  c->add_option("--qtable", a->qtable,
+                "Trained QLEARN Q-table (docs/formats/qtable.md) the program loads at start, as mforge run --qtable");
   c->add_flag("--cbr-learn", a->cbr_learn, "CBR online learning on the robot (as mforge run --cbr-learn)");
   c->add_flag("--cbr-sqrt-similarity", a->cbr_sqrt, "CBR spatial similarity with the seed report's square root");
   c->add_flag("--json", a->json, "Print a JSON summary (dir, robot, files) on stdout");

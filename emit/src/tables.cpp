@@ -412,7 +412,20 @@ std::string writeTables(const rt::Program& program, const EmitInfo& info) {
                      stringLiteral(info.mission_path), stringLiteral(info.robot_name));
   out += "void buildProgram(Program& program) {\n  program = Program();\n";
   out += build;
-  out += "}\n\n}  // namespace mforge::emitted\n";
+  out += "}\n\n";
+  // Trained Q-tables: constant arrays, loaded after init as `mforge run --qtable` loads them.
+  std::string load;
+  for (std::size_t k = 0; k < info.qtables.size(); ++k) {
+    const TrainedQTable& t = info.qtables[k];
+    std::string items;
+    for (std::size_t i = 0; i < t.q.size(); ++i) items += (i ? ", " : "") + doubleLiteral(t.q[i]);
+    out += fmt::format("constexpr double kTrainedQ{}[] = {{{}}};\n", k, items.empty() ? "0.0" : items);
+    load += fmt::format("  ok = executor.setQTable({}, kTrainedQ{}, {}, {}, {}) && ok;\n", t.learner, k, t.q.size(),
+                        doubleLiteral(t.alpha), doubleLiteral(t.epsilon));
+  }
+  out += fmt::format("\nbool afterInit(Executor& executor) {{\n  bool ok = true;\n{}{}  return ok;\n}}\n",
+                     load, load.empty() ? "  (void)executor;\n" : "");
+  out += "\n}  // namespace mforge::emitted\n";
   return out;
 }
 

@@ -88,6 +88,7 @@ int main(int argc, char** argv) {
   auto answer = [&](bool readable) {
     if (!started) {
       g_executor.init(g_program, config);
+      if (!mforge::emitted::afterInit(g_executor)) std::fprintf(stderr, "mission: a trained Q-table was refused\n");
       started = true;
     }
     if (!readable) g_frame.has_pose = false;

@@ -15,9 +15,18 @@
 
 namespace mforge::emit {
 
+// A QLEARN coordinator's trained table (`mforge runtime emit --qtable`), loaded into the executor
+// right after init exactly as `mforge run --qtable` loads it (Executor::setQTable).
+struct TrainedQTable {
+  int learner = 0;           // the robot's QLEARN coordinators in compile order
+  std::vector<double> q;     // states × actions
+  double alpha = 0.1, epsilon = 0.1;
+};
+
 struct EmitInfo {
   std::string mission_path;  // for the comments and README of the emitted project
   std::string robot_name;    // the name `mforge run` gives the robot (robot<k> when anonymous)
+  std::vector<TrainedQTable> qtables;
 };
 
 struct EmittedFile {
