@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
+#include "test_missions.hpp"
 
 namespace {
 
@@ -285,54 +286,7 @@ TEST(EmitDemo, SampleLmWithSqueezingReplaysByteForByte) {
 TEST(EmitDemo, QLearnRobotReplaysByteForByte) {
   if (!onPath("make") || !onPath("g++")) GTEST_SKIP() << "make or g++ not installed";
   const std::string mission = tmp("qlearn.cdl"), world = tmp("qlearn.ovl");
-  spit(mission, R"CDL(bindArch AuRA.urban;
-instBP<1,1> |The Wheels Binding Point| $BP from movement(
-  v<0,0> = ,
-  bound_to = base:DRIVE(
-        v<1,1> = QLEARN(
-            triggers[$T0]<1,1> = [
-                %Goal_Location = {10, 10},
-                %Goal_Tolerance = {1.0}
-,
-              AtGoal]<1,1>
-,
-            triggers[$T1]<1,1> = [
-                %Goal_Location = {16, 10},
-                %Goal_Tolerance = {1.0}
-,
-              AtGoal]<1,1>
-,
-            society[$A]<1,1> = [
-                %Goal_Location = {10, 10}
-,
-              GoTo]<1,1>
-,
-            society[$B]<1,1> = [
-                %Goal_Location = {16, 10}
-,
-              GoTo]<1,1>
-,
-            reinforcers[$R1] = {-1000,1,10},
-            ActionTimeout = {20},
-            alpha = {0.2},
-            random = {0.3})<1,1>
-,
-        max_vel = {0.5},
-        base_vel = {0.2},
-        cautious_vel = {0.05},
-        cautious_mode = {false})<1,1>|The Wheel Actuator|
-);
-instBP<1,1> $R from vehicle(
-  bound_to = qRobot:DEFAULT_ROBOT(
-qRobot:[
-          $BP]
-)<1,1>|Individual Robot|
-);
-NoName:[
-[
-    $R]<1,1>|Group of Robots|
-]<1,1>
-)CDL");
+  spit(mission, mforge::testing::kQlearnMission);
   spit(world, "MISSION-AREA 30 20\nCONTROL MEASURES:\nPP StartPlace 10 10 0.2\n");
   auto e = runMforge("runtime emit " + mission + " -o " + tmp("qlearn_probe") + " --json");
   ASSERT_EQ(e.code, 0) << e.out;
