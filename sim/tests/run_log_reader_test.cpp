@@ -211,7 +211,8 @@ std::vector<RunLogStep> writeRandomLog(const std::string& path, int cycles, bool
 }
 
 void expectReadsBack(bool obstacles, std::size_t buffer_bytes) {
-  const std::string path = tempPath(obstacles ? "obst.jsonl" : "plain.jsonl");
+  // One file per test: ctest runs the tests of this binary in parallel processes.
+  const std::string path = tempPath(std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + ".jsonl");
   const std::vector<RunLogStep> written = writeRandomLog(path, 1500, obstacles, 42);
   RunLogReaderOptions opt;
   opt.buffer_bytes = buffer_bytes;
