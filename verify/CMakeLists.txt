@@ -1,6 +1,6 @@
-# verify: static checks of FSA missions (diagnostics with codes, fix-its; text, JSON, SARIF) and the
-# minimal .ovl reader for the world checks. CGAL is used by one translation unit only
-# (src/world_geometry.cpp): its headers are heavy.
+# verify: static checks of FSA missions (diagnostics with codes, fix-its; text, JSON, SARIF). The
+# world checks use the simulator's .ovl reader and geometry (mforge::sim), so both tools read a world
+# the same way.
 mforge_add_library(verify
   SOURCES
     src/diagnostic.cpp
@@ -8,10 +8,8 @@ mforge_add_library(verify
     src/checks.cpp
     src/fix.cpp
     src/frontend.cpp
-    src/world_ovl.cpp
-    src/world_geometry.cpp
-  PUBLIC_DEPS mforge::cdlgen mforge::runtime_ir mforge::support nlohmann_json::nlohmann_json
-  PRIVATE_DEPS CGAL::CGAL fmt::fmt)
+  PUBLIC_DEPS mforge::cdlgen mforge::runtime_ir mforge::sim mforge::support nlohmann_json::nlohmann_json
+  PRIVATE_DEPS fmt::fmt)
 
 file(GLOB MFORGE_VERIFY_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
 if(MFORGE_VERIFY_TESTS)

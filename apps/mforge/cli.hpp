@@ -50,6 +50,11 @@ Expected<std::optional<std::vector<runtime::CbrCase>>> loadCaseLibraryFor(const 
 // Shared by `mforge run --qtable` and `mforge runtime emit --qtable` (run_commands.cpp).
 Expected<std::vector<sim::QTable>> readQTables(const std::string& path);
 
+// Reads a world (.ovl, docs/formats/world.md) with the simulator's reader, printing its warnings
+// (ignored items) on stderr as `file:line:col: warning: ...`. Every verb that takes --world uses it
+// (sim_commands.cpp).
+Expected<sim::World> loadWorld(const std::string& path);
+
 // One registration function per tool, each in its own <tool>_commands.cpp.
 void registerPomdpCommands(CLI::App& app, Dispatcher& dispatcher);
 void registerCdlCommands(CLI::App& app, Dispatcher& dispatcher);      // cdl check|fmt|dot, cdlgen

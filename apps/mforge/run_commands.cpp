@@ -269,12 +269,7 @@ int runRun(const RunArgs& a) {
   for (const cdl::Warning& w : loaded->warnings)
     if (w.where.file == a.mission) std::fprintf(stderr, "%s\n", w.str().c_str());
 
-  std::vector<Error> warnings;
-  auto world = sim::readOvlFile(a.world, &warnings);
-  for (const auto& w : warnings) {
-    std::string place = w.where.str();
-    std::fprintf(stderr, "%s%swarning: %s\n", place.c_str(), place.empty() ? "" : ": ", w.message.c_str());
-  }
+  auto world = loadWorld(a.world);
   if (!world) return fail(world.error());
 
   std::ostringstream log_text;

@@ -18,16 +18,6 @@ namespace {
 
 using namespace mforge::sim;
 
-Expected<World> loadWorld(const std::string& path) {
-  std::vector<Error> warnings;
-  auto world = readOvlFile(path, &warnings);
-  for (const auto& w : warnings) {
-    std::string place = w.where.str();
-    std::fprintf(stderr, "%s%swarning: %s\n", place.c_str(), place.empty() ? "" : ": ", w.message.c_str());
-  }
-  return world;
-}
-
 // "WxH" → (W, H); "X,Y" → (X, Y).
 Expected<Vec2> parsePair(const std::string& text, char sep, const char* flag) {
   auto bad = [&] {
@@ -159,6 +149,16 @@ int runInfo(const InfoArgs& a) {
 }
 
 }  // namespace
+
+Expected<sim::World> loadWorld(const std::string& path) {
+  std::vector<Error> warnings;
+  auto world = sim::readOvlFile(path, &warnings);
+  for (const auto& w : warnings) {
+    std::string place = w.where.str();
+    std::fprintf(stderr, "%s%swarning: %s\n", place.c_str(), place.empty() ? "" : ": ", w.message.c_str());
+  }
+  return world;
+}
 
 void registerSimCommands(CLI::App& app, Dispatcher& dispatcher) {
   auto* sim = app.add_subcommand("sim", "Simulator worlds: random obstacle fields, drawings, summaries");

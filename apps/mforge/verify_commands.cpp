@@ -91,9 +91,9 @@ int runVerify(const VerifyArgs& a) {
   if (req.libraries.dirs.empty())
     if (const char* env = std::getenv("MFORGE_CDL_LIB"); env && *env) req.libraries.dirs.push_back(env);
   req.recurrent = a.recurrent;
-  std::optional<verify::World> world;
+  std::optional<sim::World> world;
   if (!a.world.empty()) {
-    auto w = verify::readOvlFile(a.world);
+    auto w = loadWorld(a.world);
     if (!w) return fail(w.error());
     world = std::move(w.value());
     req.world = &*world;

@@ -118,6 +118,29 @@ std::optional<Clearance> nearestSolid(const World& world, Vec2 p) {
   return best;
 }
 
+std::optional<Clearance> nearestWall(const World& world, Vec2 p) {
+  std::optional<Clearance> best;
+  forEachSegment(world, [&](int wall, int seg, Vec2 a, Vec2 b) {
+    Vec2 q;
+    double d = std::sqrt(segmentDistance2(p, a, b, &q));
+    if (!best || d < best->distance) best = Clearance{SolidRef{SolidKind::kWall, wall, seg}, d, q};
+  });
+  return best;
+}
+
+int obstacleContaining(const World& world, Vec2 p) {
+  for (std::size_t i = 0; i < world.obstacles.size(); ++i) {
+    const Obstacle& o = world.obstacles[i];
+    if (o.radius > 0 && pointDistance(p, o.center) < o.radius) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+bool insideArea(const World& world, Vec2 p) {
+  if (!world.has_area) return true;
+  return p.x >= 0 && p.x <= world.width && p.y >= 0 && p.y <= world.height;
+}
+
 std::vector<Sensed> senseObstacles(const World& world, const Pose& pose, double range) {
   std::vector<Sensed> out;
   for (std::size_t i = 0; i < world.obstacles.size(); ++i) {

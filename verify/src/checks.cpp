@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "mforge/support/format.hpp"
+#include "mforge/sim/geometry.hpp"
 #include "mforge/verify/verify.hpp"
 #include "text_util.hpp"
 
@@ -24,7 +25,7 @@ using runtime::Value;
 using runtime::ValueKind;
 constexpr std::size_t npos = std::string_view::npos;
 
-constexpr double kRobotRadius = 0.25;  // MISSIONLAB §9: robots are discs of radius 0.25 m
+using sim::kRobotRadius;  // MISSIONLAB §9: robots are discs of radius 0.25 m
 
 std::string sq(const std::string& s) { return "'" + s + "'"; }
 std::string num(double v) { return formatSig(v, 6); }
@@ -483,31 +484,28 @@ class Checker {
   void worldChecks(const State& s) {
     const Parameter* goal = runtime::findParameter(s.parameters, "Goal_Location");
     if (!goal || goal->value.kind != ValueKind::kPoint || stopLike(s)) return;
-    const World& w = *opt_.world;
-    double x = goal->value.x, y = goal->value.y;
+    const sim::World& w = *opt_.world;
+    const sim::Vec2 g{goal->value.x, goal->value.y};
     SourceLocation where = paramLoc(stateWindow(s), "Goal_Location", loc(s.where));
-    if (!insideArea(w, x, y)) {
+    if (!sim::insideArea(w, g)) {
       add("goal-outside-area", where,
-          fmt::format("goal {} of state {} lies outside the mission area [0, {}] x [0, {}] of {}", point(x, y),
+          fmt::format("goal {} of state {} lies outside the mission area [0, {}] x [0, {}] of {}", point(g.x, g.y),
                       sq(s.name), num(w.width), num(w.height), w.path));
       return;
     }
-    int o = obstacleContaining(w, x, y);
-    if (o >= 0) {
-      const Obstacle& ob = w.obstacles[static_cast<std::size_t>(o)];
+    if (int o = sim::obstacleContaining(w, g); o >= 0) {
+      const sim::Obstacle& ob = w.obstacles[static_cast<std::size_t>(o)];
       add("goal-in-obstacle", where,
-          fmt::format("goal {} of state {} lies inside the obstacle at {} radius {} ({})", point(x, y),
-                      sq(s.name), point(ob.x, ob.y), num(ob.r), ob.where.str()));
+          fmt::format("goal {} of state {} lies inside the obstacle at {} radius {} ({})", point(g.x, g.y),
+                      sq(s.name), point(ob.center.x, ob.center.y), num(ob.radius), ob.where.str()));
       return;
     }
-    int wall = -1;
-    double d = distanceToWalls(w, x, y, &wall);
-    if (wall >= 0 && d < kRobotRadius) {
-      const Polyline& pl = w.walls[static_cast<std::size_t>(wall)];
+    if (auto wall = sim::nearestWall(w, g); wall && wall->distance < kRobotRadius) {
+      const sim::Wall& pl = w.walls[static_cast<std::size_t>(wall->solid.index)];
       add("goal-on-wall", where,
-          fmt::format("goal {} of state {} is {} m from wall {}({}), closer than the robot's radius {} m", point(x, y),
-                      sq(s.name), num(d), pl.name.empty() ? "" : sq(pl.name) + " ", pl.where.str(),
-                      num(kRobotRadius)));
+          fmt::format("goal {} of state {} is {} m from wall {}({}), closer than the robot's radius {} m",
+                      point(g.x, g.y), sq(s.name), num(wall->distance), pl.name.empty() ? "" : sq(pl.name) + " ",
+                      pl.where.str(), num(kRobotRadius)));
     }
   }
 

@@ -66,7 +66,7 @@ TEST(Corpus, DemosWithTheirWorlds) {
       {"mars_demos/sample_cbr_behavioral_select.cdl", "mars_demos/sample_cbr_behavioral_select.ovl"},
   };
   for (const auto& [cdl, ovl] : pairs) {
-    auto w = readOvlFile(missionlabDemos() + "/" + ovl);
+    auto w = sim::readOvlFile(missionlabDemos() + "/" + ovl);
     ASSERT_TRUE(w.ok()) << w.error().str();
     req.world = &w.value();
     auto r = verifyFile(missionlabDemos() + "/" + cdl, req);

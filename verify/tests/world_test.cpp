@@ -1,8 +1,10 @@
-// The .ovl reader and the goal checks against a world.
+// The goal checks against a world (read by the simulator's .ovl reader).
 #include <filesystem>
 
 #include <gtest/gtest.h>
 
+#include "mforge/sim/geometry.hpp"
+#include "mforge/sim/world.hpp"
 #include "test_util.hpp"
 
 namespace mforge::verify {
@@ -24,40 +26,20 @@ boundary b1 0 0 5 5
 OBJECT 20 20 4 Fixed blue
 )";
 
-TEST(World, ReadsItemsAndContinuationLines) {
-  auto w = readOvl(kWorld, "w.ovl");
-  ASSERT_TRUE(w.ok()) << w.error().str();
-  EXPECT_TRUE(w->has_area);
-  EXPECT_DOUBLE_EQ(w->width, 70);
-  EXPECT_DOUBLE_EQ(w->height, 50);
-  ASSERT_EQ(w->obstacles.size(), 1u);
-  EXPECT_DOUBLE_EQ(w->obstacles[0].r, 2);
-  ASSERT_EQ(w->walls.size(), 1u);
-  EXPECT_EQ(w->walls[0].name, "w1*");
-  EXPECT_EQ(w->walls[0].points.size(), 3u);
-  ASSERT_EQ(w->boundaries.size(), 1u);
-  EXPECT_EQ(w->boundaries[0].points.size(), 2u);
-}
-
-TEST(World, ErrorsNameTheLineAndColumn) {
-  auto w = readOvl("MISSION-AREA 70 50\nOBSTACLE 1 x 2\n", "bad.ovl");
-  ASSERT_FALSE(w.ok());
-  EXPECT_EQ(w.error().where.line, 2);
-  EXPECT_EQ(w.error().where.col, 12);
-  auto odd = readOvl("WALL 1 2 3\n\n", "odd.ovl");
-  EXPECT_FALSE(odd.ok());
-}
-
+// verify reads worlds with the simulator's reader (sim::readOvl, tested in sim/tests/ovl_test.cpp);
+// these check the geometry the goal checks use.
 TEST(World, GeometryQueries) {
-  auto w = readOvl(kWorld, "w.ovl");
-  ASSERT_TRUE(w.ok());
-  EXPECT_TRUE(insideArea(*w, 10, 10));
-  EXPECT_FALSE(insideArea(*w, 80, 10));
-  EXPECT_EQ(obstacleContaining(*w, 35, 24), 0);
-  EXPECT_EQ(obstacleContaining(*w, 35, 26), -1);
-  int wall = -1;
-  EXPECT_NEAR(distanceToWalls(*w, 51, 20, &wall), 1.0, 1e-12);
-  EXPECT_EQ(wall, 0);
+  auto w = sim::readOvl(kWorld, "w.ovl");
+  ASSERT_TRUE(w.ok()) << w.error().str();
+  EXPECT_TRUE(sim::insideArea(*w, {10, 10}));
+  EXPECT_FALSE(sim::insideArea(*w, {80, 10}));
+  EXPECT_EQ(sim::obstacleContaining(*w, {35, 24}), 0);
+  EXPECT_EQ(sim::obstacleContaining(*w, {35, 26}), -1);
+  auto wall = sim::nearestWall(*w, {51, 20});
+  ASSERT_TRUE(wall.has_value());
+  EXPECT_NEAR(wall->distance, 1.0, 1e-12);
+  EXPECT_EQ(wall->solid.index, 0);
+  EXPECT_FALSE(sim::nearestWall(sim::World{}, {0, 0}).has_value());
 }
 
 TEST(World, EveryDemoOverlayReads) {
@@ -65,7 +47,7 @@ TEST(World, EveryDemoOverlayReads) {
   int n = 0;
   for (const auto& e : std::filesystem::recursive_directory_iterator(missionlabDemos()))
     if (e.is_regular_file() && e.path().extension() == ".ovl") {
-      auto w = readOvlFile(e.path().string());
+      auto w = sim::readOvlFile(e.path().string());
       EXPECT_TRUE(w.ok()) << (w.ok() ? "" : w.error().str());
       ++n;
     }
@@ -75,7 +57,7 @@ TEST(World, EveryDemoOverlayReads) {
 class GoalChecks : public ::testing::Test {
  protected:
   void SetUp() override {
-    auto w = readOvl(kWorld, "w.ovl");
+    auto w = sim::readOvl(kWorld, "w.ovl");
     ASSERT_TRUE(w.ok());
     world_ = w.value();
     req_.world = &world_;
@@ -86,7 +68,7 @@ class GoalChecks : public ::testing::Test {
                             rule("S1", "AtGoal", "Done", "%Goal_Location = {" + goal + "}"))),
                req_);
   }
-  World world_;
+  sim::World world_;
   VerifyRequest req_;
 };
 

@@ -45,6 +45,12 @@ bool collides(const World& world, Vec2 center, double radius = kRobotRadius);
 std::vector<SolidRef> collisions(const World& world, Vec2 center, double radius = kRobotRadius);
 // The nearest solid to a point, or nullopt when the world has none.
 std::optional<Clearance> nearestSolid(const World& world, Vec2 point);
+// The nearest wall segment to a point, or nullopt when the world has no walls.
+std::optional<Clearance> nearestWall(const World& world, Vec2 point);
+// The first obstacle (file order) whose disc strictly contains the point, or -1.
+int obstacleContaining(const World& world, Vec2 point);
+// The point lies in [0, W] x [0, H] of the MISSION-AREA (true when the world has none).
+bool insideArea(const World& world, Vec2 point);
 
 // What a sensor reports: a circle relative to the robot (egocentric). `offset` is the centre minus
 // the robot's position in world axes; `local` is the same vector in the robot's frame (x ahead, y

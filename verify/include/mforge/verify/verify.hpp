@@ -25,7 +25,7 @@
 #include "mforge/runtime/mission.hpp"
 #include "mforge/verify/catalog.hpp"
 #include "mforge/verify/diagnostic.hpp"
-#include "mforge/verify/world.hpp"
+#include "mforge/sim/world.hpp"
 
 namespace mforge::verify {
 
@@ -37,7 +37,7 @@ bool hasRecurrentAnnotation(std::string_view cdl_text);
 
 struct VerifyOptions {
   bool recurrent = false;             // silences trap-cycle
-  const World* world = nullptr;       // non-owning; goal checks when set
+  const sim::World* world = nullptr;  // non-owning; goal checks when set (sim::readOvl)
   const Catalog* catalog = nullptr;   // non-owning; parameter and entity checks when set
   std::string_view source;            // the mission's text: precise columns and text edits (optional)
   std::string file;                   // names diagnostics that have no IR location
@@ -49,7 +49,7 @@ std::vector<Diagnostic> verify(const runtime::Mission& mission, const VerifyOpti
 
 struct VerifyRequest {
   cdl::LibraryOptions libraries;
-  const World* world = nullptr;       // non-owning
+  const sim::World* world = nullptr;  // non-owning
   bool recurrent = false;             // in addition to the file's own annotation
 };
 
