@@ -43,3 +43,9 @@ mforge_apply_common(runtime_bench)
 add_executable(casebase_bench casebase_bench.cpp)
 target_link_libraries(casebase_bench PRIVATE mforge::casebase mforge::sim CLI11::CLI11)
 mforge_apply_common(casebase_bench)
+
+# rltrain_q_bench: records/s of `mforge rltrain q` (reader, Q-learning fields, replay and sweeps) on
+# the run log of a generated QLEARN run (docs/benchmarks/rltrain.md).
+add_executable(rltrain_q_bench rltrain_q_bench.cpp)
+target_link_libraries(rltrain_q_bench PRIVATE mforge::rltrain mforge::sim mforge::cdlgen CLI11::CLI11)
+mforge_apply_common(rltrain_q_bench)

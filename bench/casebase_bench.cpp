@@ -1,6 +1,7 @@
 // casebase_bench: throughput of `mforge casebase train`'s loop (docs/benchmarks/casebase.md).
 //
 //   casebase_bench [--records 1000000] [--density 0.15] [--sensor-range 10] [--path FILE] [--reuse] [--keep]
+//                  [--passes read,features,train] [--memory-records N] [--regions 4]
 //
 // Writes a run log with sim::RunLogWriter in the shape `mforge run --log L --log-obstacles` writes: one
 // robot crossing a generated 100 x 100 m field (sim::generateField) back and forth at 0.1 m per cycle
@@ -10,6 +11,10 @@
 //   read      RunLogReader::next only, touching each record (the reader's own cost);
 //   features  read + the runtime's feature extraction (runtime::CbrSituation::update);
 //   train     CaseTrainer::trainLog: read + features + matching + learning (what casebase train runs).
+// --memory-records N adds two passes over the first N records decoded into memory beforehand, which
+// split the train pass's cost from the reader's:
+//   mem-feat  the runtime's feature extraction alone;
+//   mem-train CaseTrainer::record alone (features + matching + learning, no parsing).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -39,7 +44,22 @@ struct Options {
   std::string path = "/tmp/mforge_casebase_bench.jsonl";
   bool reuse = false;
   bool keep = false;
+  long memory_records = 0;
+  std::string passes = "read,features,train";
+  int regions = 4;  // angular regions of the features (casebase train --regions)
 };
+
+runtime::CbrConfig cbrConfig(const Options& o) {
+  runtime::CbrConfig c;
+  c.features.num_regions = o.regions;
+  return c;
+}
+
+casebase::TrainOptions trainOptions(const Options& o) {
+  casebase::TrainOptions t;
+  t.cbr = cbrConfig(o);
+  return t;
+}
 
 int generate(const Options& o) {
   sim::FieldOptions fo;
@@ -128,7 +148,7 @@ int readPass(const Options& o, bool features) {
     return 3;
   }
   runtime::CbrSituation situation;
-  situation.configure(runtime::CbrConfig{});
+  situation.configure(cbrConfig(o));
   runtime::Obstacle obstacles[runtime::kMaxObstacles];
   sim::RunLogStep step;
   long records = 0, seen = 0;
@@ -163,7 +183,7 @@ int readPass(const Options& o, bool features) {
 
 int trainPass(const Options& o) {
   Timer t;
-  casebase::CaseTrainer trainer(casebase::TrainOptions{}, casebase::CaseLibrary{});
+  casebase::CaseTrainer trainer(trainOptions(o), casebase::CaseLibrary{});
   if (auto r = trainer.trainLog(o.path); !r) {
     std::fprintf(stderr, "%s\n", r.error().str().c_str());
     return 3;
@@ -172,6 +192,79 @@ int trainPass(const Options& o) {
   std::printf("          -> %zu cases, %lld episodes, %lld created, %lld forgotten\n", trainer.cases().size(),
               static_cast<long long>(trainer.stats().episodes), static_cast<long long>(trainer.stats().created),
               static_cast<long long>(trainer.stats().forgotten));
+  return 0;
+}
+
+// Pass "memory": the first --memory-records records decoded into memory, then the runtime's feature
+// extraction alone and the trainer's record loop alone over them, without the reader (the split of
+// the train pass into its parts).
+struct MemRecord {
+  int robot = 0;
+  runtime::Vec2 position, goal;
+  double heading = 0.0;
+  std::size_t first = 0, count = 0;  // into the flat obstacle array
+  bool has_goal = false;
+};
+
+int memoryPass(const Options& o) {
+  auto reader = sim::RunLogReader::open(o.path);
+  if (!reader) {
+    std::fprintf(stderr, "%s\n", reader.error().str().c_str());
+    return 3;
+  }
+  std::vector<MemRecord> recs;
+  std::vector<runtime::Obstacle> obs;
+  sim::RunLogStep step;
+  while (static_cast<long>(recs.size()) < o.memory_records) {
+    auto more = reader->next(step);
+    if (!more) {
+      std::fprintf(stderr, "%s\n", more.error().str().c_str());
+      return 3;
+    }
+    if (!*more) break;
+    MemRecord r;
+    r.robot = step.robot;
+    r.position = runtime::Vec2(step.x, step.y);
+    r.heading = step.heading_deg;
+    r.has_goal = step.goal.has_value();
+    if (step.goal) r.goal = runtime::Vec2(step.goal->x, step.goal->y);
+    r.first = obs.size();
+    r.count = std::min<std::size_t>(step.obstacles.size(), runtime::kMaxObstacles);
+    for (std::size_t i = 0; i < r.count; ++i) {
+      runtime::Obstacle ob;
+      ob.center = runtime::Vec2(step.obstacles[i].first.x, step.obstacles[i].first.y);
+      ob.radius = step.obstacles[i].second;
+      obs.push_back(ob);
+    }
+    recs.push_back(r);
+  }
+  const long n = static_cast<long>(recs.size());
+  double sink = 0.0;
+  {
+    Timer t;
+    runtime::CbrSituation situation;
+    situation.configure(cbrConfig(o));
+    for (const MemRecord& r : recs) {
+      if (!r.has_goal) continue;
+      situation.update(r.position, runtime::worldToEgo(r.goal, r.position, r.heading), obs.data() + r.first,
+                       static_cast<int>(r.count), 1000.0);
+      sink += situation.traversability()[0];
+    }
+    report("mem-feat", n, t);
+  }
+  {
+    Timer t;
+    casebase::CaseTrainer trainer(trainOptions(o), casebase::CaseLibrary{});
+    trainer.beginRun(static_cast<int>(reader->header().robots.size()));
+    for (const MemRecord& r : recs) {
+      if (!r.has_goal) trainer.noGoal(r.robot);
+      else trainer.record(r.robot, r.position, r.heading, r.goal, obs.data() + r.first, static_cast<int>(r.count));
+    }
+    trainer.endRun();
+    report("mem-train", n, t);
+    sink += static_cast<double>(trainer.cases().size());
+  }
+  if (sink == 42.0) std::printf(" ");
   return 0;
 }
 
@@ -186,6 +279,12 @@ int main(int argc, char** argv) {
   app.add_option("--path", o.path, "Log file")->capture_default_str();
   app.add_flag("--reuse", o.reuse, "Read an existing log instead of generating one");
   app.add_flag("--keep", o.keep, "Keep the log afterwards");
+  app.add_option("--regions", o.regions, "Angular regions of the features (1 to 16)")->capture_default_str()
+      ->check(CLI::Range(1, runtime::kCbrMaxRegions));
+  app.add_option("--passes", o.passes, "Passes to run, comma-separated: read, features, train")->capture_default_str();
+  app.add_option("--memory-records", o.memory_records,
+                 "Also time features and training alone on this many records decoded into memory (0: skip)")
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (!o.reuse || !std::ifstream(o.path)) {
     Timer t;
@@ -194,9 +293,12 @@ int main(int argc, char** argv) {
   }
   std::ifstream in(o.path, std::ios::binary | std::ios::ate);
   std::printf("log %s: %lld bytes\n", o.path.c_str(), static_cast<long long>(in.tellg()));
-  int rc = readPass(o, false);
-  if (!rc) rc = readPass(o, true);
-  if (!rc) rc = trainPass(o);
+  auto wanted = [&](const char* pass) { return ("," + o.passes + ",").find(std::string(",") + pass + ",") != std::string::npos; };
+  int rc = 0;
+  if (!rc && wanted("read")) rc = readPass(o, false);
+  if (!rc && wanted("features")) rc = readPass(o, true);
+  if (!rc && wanted("train")) rc = trainPass(o);
+  if (!rc && o.memory_records > 0) rc = memoryPass(o);
   if (!o.keep) std::remove(o.path.c_str());
   return rc;
 }

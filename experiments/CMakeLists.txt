@@ -11,15 +11,37 @@ add_custom_command(
   COMMENT "Embedding the room-clearing POMDP"
   VERBATIM)
 
+# The intercept scenario's files (examples/intercept/), embedded for `mforge experiment qlearn`.
+set(MFORGE_INTERCEPT_CPPS)
+foreach(pair "intercept.ovl:interceptWorldText" "intercept_qlearn.cdl:interceptQlearnMissionText"
+             "intercept_fsa.cdl:interceptFsaMissionText")
+  string(REPLACE ":" ";" pair "${pair}")
+  list(GET pair 0 file)
+  list(GET pair 1 fn)
+  set(in ${PROJECT_SOURCE_DIR}/examples/intercept/${file})
+  set(out ${CMAKE_CURRENT_BINARY_DIR}/${fn}.cpp)
+  add_custom_command(
+    OUTPUT ${out}
+    COMMAND ${CMAKE_COMMAND} -DIN=${in} -DOUT=${out} -DNAME=${fn} -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
+    DEPENDS ${in} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_text.cmake
+    COMMENT "Embedding examples/intercept/${file}"
+    VERBATIM)
+  list(APPEND MFORGE_INTERCEPT_CPPS ${out})
+endforeach()
+
 mforge_add_library(experiments
   SOURCES
     src/report.cpp
     src/svg_plot.cpp
     src/pomdp_cost.cpp
     src/lm.cpp
+    src/qlearn.cpp
+    src/cbr.cpp
+    src/hospital.cpp
+    ${MFORGE_INTERCEPT_CPPS}
     ${MFORGE_ROOM_CLEARING_CPP}
-  PUBLIC_DEPS mforge::support mforge::pomdp mforge::sim
-  PRIVATE_DEPS mforge::cdlgen fmt::fmt)
+  PUBLIC_DEPS mforge::support mforge::pomdp mforge::sim mforge::casebase
+  PRIVATE_DEPS mforge::cdlgen fmt::fmt NLopt::nlopt)
 
 file(GLOB MFORGE_EXPERIMENTS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
 mforge_add_test(experiments_tests SOURCES ${MFORGE_EXPERIMENTS_TESTS} DEPS mforge::experiments mforge::cdlgen)

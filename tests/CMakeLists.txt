@@ -20,7 +20,7 @@ add_dependencies(casebase_cli_tests mforge)
 # `mforge runtime emit` end to end: emit, record with `mforge run --record-io`, make, replay (and the
 # aarch64 cross build under qemu-aarch64 when installed). Builds C++ with make: a test binary of its own.
 mforge_add_test(emit_tests SOURCES emit_test.cpp DEPS mforge::support nlohmann_json::nlohmann_json)
-target_compile_definitions(emit_tests PRIVATE MFORGE_EXE="$<TARGET_FILE:mforge>")
+target_compile_definitions(emit_tests PRIVATE MFORGE_EXE="$<TARGET_FILE:mforge>" MFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(emit_tests mforge)
 
 # `mforge experiment` (issue 5): small configurations of pomdp-cost and lm through the CLI.

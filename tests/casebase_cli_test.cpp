@@ -3,6 +3,7 @@
 // evaluated with GoTo_CBR on a field and on generated fields; bad logs and options are exit 3 / 2.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <string>
 
@@ -111,6 +112,48 @@ TEST(CasebaseCli, BadInputIsExit3WithALocation) {
   EXPECT_EQ(runMforge("casebase train " + l.log + " -o " + tmp("z.json") + " --regions 0").code, 2);
   EXPECT_EQ(runMforge("casebase eval " + tmp("missing.json") + " --density 0.1").code, 3);
   EXPECT_EQ(runMforge("casebase eval " + tmp("first.json") + " --world a.ovl --density 0.1").code, 2);
+}
+
+// `casebase tune`: a library trained from the log is tuned and shrunk on small generated fields; the
+// report files are written, the tuned row is never worse on the training fields, the same command
+// gives the same bytes, and bad input / options are exit 3 / 2.
+TEST(CasebaseCli, TuneShrinksAndReports) {
+  const Logged& l = logged();
+  ASSERT_TRUE(l.ok);
+  const std::string start = tmp("tune_start.json"), out = tmp("tuned.json"), again = tmp("tuned_again.json");
+  const std::string report = tmp("tune_report"), report2 = tmp("tune_report2");
+  auto t = runMforge("casebase train " + l.log + " -o " + start + " --json");
+  ASSERT_EQ(t.code, 0);
+  ASSERT_GE(nlohmann::json::parse(t.out)["cases"].get<int>(), 2);  // something to shrink
+  const std::string opts = " --fields 2 --held-out 2 --evals 6 --size 40x30 --max-steps 500 --seed 2";
+  auto r = runMforge("casebase tune " + start + " -o " + out + " --keep 1" + opts + " --report " + report + " --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["cases_out"].get<int>(), 1);
+  ASSERT_EQ(j["rows"].size(), 4u);
+  for (std::size_t i = 1; i < 4; i += 2)
+    EXPECT_LE(j["rows"][i]["train"]["objective"].get<double>(), j["rows"][i - 1]["train"]["objective"].get<double>());
+  auto tuned = nlohmann::json::parse(readText(out));
+  EXPECT_EQ(tuned["cases"].size(), 1u);
+  std::string csv = readText(report + "/casebase-tune.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);  // header + 4 rows
+  EXPECT_NE(readText(report + "/casebase-tune.md").find("mforge casebase tune " + start), std::string::npos);
+  EXPECT_EQ(readText(report + "/casebase-tune.svg").rfind("<svg", 0), 0u);
+  ASSERT_EQ(runMforge("casebase tune " + start + " -o " + again + " --keep 1" + opts + " --report " + report2).code, 0);
+  EXPECT_EQ(readText(out), readText(again));
+  EXPECT_EQ(csv, readText(report2 + "/casebase-tune.csv"));
+  EXPECT_EQ(readText(report + "/casebase-tune.svg"), readText(report2 + "/casebase-tune.svg"));
+
+  // A malformed library is exit 3 at its location; inconsistent options are exit 2.
+  const std::string bad = tmp("tune_bad.json");
+  std::ofstream(bad, std::ios::binary) << "{\"format\": \"mforge-cases\", \"version\": 1, \"cases\": [oops]}\n";
+  auto b = runMforge("casebase tune " + bad + " -o " + tmp("tune_x.json") + opts, true);
+  EXPECT_EQ(b.code, 3);
+  EXPECT_NE(b.out.find(bad + ":1:"), std::string::npos) << b.out;
+  EXPECT_EQ(runMforge("casebase tune " + start + " -o " + tmp("tune_y.json") + " --keep 50" + opts).code, 2);
+  EXPECT_EQ(runMforge("casebase tune " + start + " -o " + tmp("tune_y.json") + " --keep 2 3" + opts).code, 2);
+  EXPECT_EQ(runMforge("casebase tune " + start + " -o " + tmp("tune_y.json") + " --algorithm nelder" + opts).code, 2);
+  EXPECT_EQ(runMforge("casebase tune " + start + " -o " + tmp("tune_y.json") + " --evals 0" + opts).code, 2);
 }
 
 }  // namespace

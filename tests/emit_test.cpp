@@ -335,6 +335,28 @@ TEST(EmitDemo, SampleCbrReplaysByteForByteNativeAndOnAarch64) {
   buildAndReplay(arm, rec, "CXX=aarch64-linux-gnu-g++", "qemu-aarch64 -L /usr/aarch64-linux-gnu ");
 }
 
+// The intercept example (examples/intercept): QLEARN choosing among Stop, Intercept (which leads a
+// moving target from successive sightings), MoveTo and GoTo, against a scripted MOVING target. The
+// emitted program learns and leads exactly as the simulator's executor did, on x86-64 and on aarch64.
+TEST(EmitDemo, InterceptExampleReplaysByteForByteNativeAndOnAarch64) {
+  if (!onPath("make") || !onPath("g++")) GTEST_SKIP() << "make or g++ not installed";
+  const std::string ex = std::string(MFORGE_SOURCE_DIR) + "/examples/intercept";
+  const std::string mission = ex + "/intercept_qlearn.cdl", world = ex + "/intercept.ovl";
+  auto e = runMforge("runtime emit " + mission + " -o " + tmp("intercept_probe") + " --json");
+  ASSERT_EQ(e.code, 0) << e.out;
+  std::string robot = nlohmann::json::parse(e.out)["robot"].get<std::string>();
+  Recorded rec = record("intercept", mission, world, "--max-steps 300 --seed 5", robot);
+  ASSERT_GT(rec.steps, 20);
+  std::string dir = emitInto("intercept", mission, robot);
+  buildAndReplay(dir, rec, "", "");
+  if (!onPath("aarch64-linux-gnu-g++") || !onPath("qemu-aarch64") || !fs::exists("/usr/aarch64-linux-gnu"))
+    GTEST_SKIP() << "aarch64-linux-gnu-g++ or qemu-aarch64 not installed (scripts/install-deps.sh)";
+  std::string arm = tmp("intercept_prog_arm");
+  fs::remove_all(arm);
+  ASSERT_EQ(runMforge("runtime emit " + mission + " -o " + arm).code, 0);
+  buildAndReplay(arm, rec, "CXX=aarch64-linux-gnu-g++", "qemu-aarch64 -L /usr/aarch64-linux-gnu ");
+}
+
 TEST(EmitCli, HelpDescribesTheVerb) {
   auto r = runMforge("runtime emit --help");
   EXPECT_EQ(r.code, 0);

@@ -77,4 +77,104 @@ TEST(ExperimentCli, ModelWithoutFailureRewardIsBadInput) {
   EXPECT_NE(r.out.find("error:"), std::string::npos) << r.out;
 }
 
+TEST(ExperimentCli, QlearnSmallRunHasTheHeadlineFractions) {
+  const std::string dir = freshDir("qlearn");
+  const std::string args = "experiment qlearn --episodes 20 --eval-every 10 --eval-runs 8 --seed 3 -q -o " + dir;
+  auto r = runMforge(args + " --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
+  for (const char* k : {"learned_success", "handmade_success", "initial_success"}) {
+    ASSERT_TRUE(j[k].is_number()) << k;
+    EXPECT_GE(j[k].get<double>(), 0.0) << k;
+    EXPECT_LE(j[k].get<double>(), 1.0) << k;
+  }
+  EXPECT_EQ(j["curve"].size(), 3u);  // before training, after 10 and after 20 episodes
+  const std::string csv = readText(dir + "/qlearn.csv"), svg = readText(dir + "/qlearn.svg"),
+                    md = readText(dir + "/qlearn.md");
+  EXPECT_NE(csv.find("learned_success"), std::string::npos);
+  EXPECT_NE(svg.find("</svg>"), std::string::npos);
+  EXPECT_NE(md.find("mforge experiment qlearn --episodes 20"), std::string::npos);
+  ASSERT_EQ(runMforge(args).code, 0);
+  EXPECT_EQ(readText(dir + "/qlearn.csv"), csv);
+  EXPECT_EQ(readText(dir + "/qlearn.svg"), svg);
+  EXPECT_EQ(readText(dir + "/qlearn.md"), md);
+  EXPECT_EQ(runMforge("experiment qlearn --eval-runs 0").code, 2);
+}
+
+// The example mission and world parse and run (the hand-written FSA and the QLEARN mission).
+TEST(ExperimentCli, InterceptExampleRuns) {
+  const std::string ex = std::string(MFORGE_SOURCE_DIR) + "/examples/intercept/";
+  for (const char* m : {"intercept_fsa.cdl", "intercept_qlearn.cdl"}) {
+    auto r = runMforge("run " + ex + m + " --world " + ex + "intercept.ovl --max-steps 400 --seed 2 --json");
+    ASSERT_EQ(r.code, 0) << m << ": " << r.out;
+    auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["robots"].size(), 1u) << m;
+    EXPECT_GT(j["distance"].get<double>(), 1.0) << m;  // the robot moved
+    EXPECT_EQ(j["collisions"].get<int>(), 0) << m;
+  }
+}
+
+// Experiments 1, 2 and 5 with small configurations (two densities, two fields, a few evaluations).
+TEST(ExperimentCli, CbrHospitalCasebaseSmallRuns) {
+  const std::string small = " --runs 2 --tune-fields 1 --tune-evals 2 --library-fields 1 --library-evals 2 --max-steps 800 -q";
+  const std::string dir = freshDir("cbr");
+  const std::string args = "experiment cbr --densities 0.05,0.1" + small + " -o " + dir;
+  auto r = runMforge(args + " --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
+  for (const char* k : {"mean_improvement_distance_pct", "mean_improvement_steps_pct"}) EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_GE(j["cbr_solved"].get<int>(), 0);
+  EXPECT_LE(j["cbr_solved"].get<int>(), 4);
+  EXPECT_LE(j["static_solved"].get<int>(), 4);
+  EXPECT_EQ(j["densities"].size(), 2u);
+  for (const char* f : {"cbr.csv", "cbr-runs.csv", "cbr.svg", "cbr.md", "cbr-library.json"})
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+  const std::string csv = readText(dir + "/cbr.csv"), md = readText(dir + "/cbr.md");
+  EXPECT_NE(md.find("mforge experiment cbr --densities 0.05,0.1 --runs 2"), std::string::npos);
+  ASSERT_EQ(runMforge(args).code, 0);
+  EXPECT_EQ(readText(dir + "/cbr.csv"), csv);
+  EXPECT_EQ(readText(dir + "/cbr.md"), md);
+  // The library it wrote reads back and runs as --cases.
+  const std::string given = freshDir("cbr-given");
+  auto g = runMforge("experiment cbr --densities 0.05" + small + " --cases " + dir + "/cbr-library.json --json -o " + given);
+  ASSERT_EQ(g.code, 0) << g.out;
+
+  const std::string hdir = freshDir("hospital");
+  auto h = runMforge("experiment hospital --worlds 1 --train-worlds 1 --tune-evals 2 --library-fields 1 --library-evals 2 "
+                     "--max-steps 800 -q --json --cases " + dir + "/cbr-library.json -o " + hdir);
+  ASSERT_EQ(h.code, 0) << h.out;
+  auto hj = nlohmann::json::parse(h.out);
+  EXPECT_TRUE(hj.contains("improvement_distance_pct"));
+  EXPECT_TRUE(hj.contains("improvement_steps_pct"));
+  for (const char* f : {"hospital.csv", "hospital.svg", "hospital.md"})
+    EXPECT_TRUE(std::filesystem::exists(hdir + "/" + f)) << f;
+
+  // Experiment 5: the shipped library when the corpus is there, else only the learned one.
+  const std::string shipped = std::string(MFORGE_SHARED_DIR) + "/missionlab/demos/mars_demos/cbr_behavioral_select.cases";
+  const bool have = std::filesystem::exists(shipped);
+  const std::string cdir = freshDir("casebase");
+  auto c = runMforge("experiment casebase --densities 0.05" + small + " --json --shipped " +
+                     (have ? shipped : dir + "/absent.cases") + " -o " + cdir);
+  ASSERT_EQ(c.code, 0) << c.out;
+  auto cj = nlohmann::json::parse(c.out);
+  EXPECT_EQ(cj["shipped_found"].get<bool>(), have);
+  EXPECT_TRUE(cj.contains("learned_improvement_pct"));
+  EXPECT_EQ(cj.contains("shipped_solved"), have);
+  if (!have) EXPECT_TRUE(cj["shipped_improvement_pct"].is_null());
+  EXPECT_TRUE(std::filesystem::exists(cdir + "/casebase.md"));
+
+  EXPECT_EQ(runMforge("experiment cbr --runs 0").code, 2);
+  EXPECT_EQ(runMforge("experiment cbr --densities 0.9 -q").code, 2);
+  const std::string bad = given + "/bad.cases";
+  {
+    std::FILE* f = std::fopen(bad.c_str(), "w");
+    ASSERT_NE(f, nullptr);
+    std::fputs("7\n1 - modifiable library\nnot a case\n", f);
+    std::fclose(f);
+  }
+  auto b = runMforge("experiment hospital --cases " + bad + " -q", true);
+  EXPECT_EQ(b.code, 3) << b.out;
+  EXPECT_NE(b.out.find("error:"), std::string::npos) << b.out;
+}
+
 }  // namespace

@@ -1,8 +1,9 @@
-// mforge casebase train | show | eval: learn a CBR case library from run logs, look at one, and
-// measure one with GoTo_CBR in the simulator (docs/casebase.md).
+// mforge casebase train | show | eval | tune: learn a CBR case library from run logs, look at one,
+// measure one with GoTo_CBR in the simulator, and fine-tune and shrink one there (docs/casebase.md).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
@@ -12,6 +13,8 @@
 #include "cli.hpp"
 #include "mforge/casebase/case_library.hpp"
 #include "mforge/casebase/train.hpp"
+#include "mforge/casebase/tune.hpp"
+#include "mforge/experiments/svg_plot.hpp"
 #include "mforge/cdlgen/frontend.hpp"
 #include "mforge/sim/field.hpp"
 #include "mforge/sim/run.hpp"
@@ -228,39 +231,6 @@ struct EvalArgs {
   bool json = false;
 };
 
-// GoTo_CBR from the world's start to `goal`, then stop (the shape of bench/missions/goto.cdl).
-std::string evalMission(sim::Vec2 goal) {
-  std::string g = fmt::format("{}, {}", goal.x, goal.y);
-  return fmt::format(R"(bindArch AuRA.urban;
-instBP<1,1> |The Wheels Binding Point| $BP from movement(
-  v<0,0> = ,
-  bound_to = base:DRIVE(
-        v<1,1> = FSA(
-            society[Start]<1,1>|Start| = [ Stop]<1,1>,
-            society[Go]<1,1>|Go| = [ %Goal_Location = {{{0}}}, %avoid_obstacle_safety_margin = {{0.5}}, GoTo_CBR]<1,1>,
-            society[Done]<1,1>|Done| = [ Stop]<1,1>,
-            rules[Start]<1,1>|Start| = if [ Immediate]<1,1>|T0| goto Go,
-            rules[Go]<1,1>|Go| = if [ %Goal_Tolerance = {{1.0}}, %Goal_Location = {{{0}}}, AtGoal]<1,1>|T1| goto Done
-        )<1,1>|The State Machine|,
-        max_vel = {{0.5}},
-        base_vel = {{0.2}},
-        cautious_vel = {{0.05}},
-        cautious_mode = {{false}})<1,1>|The Wheel Actuator|
-);
-instBP<1,1> $R from vehicle(
-  bound_to = evalRobot:DEFAULT_ROBOT(
-evalRobot:[
-          $BP]
-)<1,1>|Individual Robot|
-);
-NoName:[
-[
-    $R]<1,1>|Group of Robots|
-]<1,1>
-)",
-                     g);
-}
-
 Expected<sim::Vec2> worldGoal(const sim::World& w, const std::string& path) {
   for (const sim::Place& p : w.places) {
     std::string l = p.label();
@@ -309,7 +279,7 @@ int runEval(const EvalArgs& a) {
     fo.goal = sim::Vec2{fo.width - 5.0, fo.height / 2.0};
     if (auto v = fo.validate(); !v) return fail(v.error());
   } else {
-    auto w = sim::readOvlFile(a.world);
+    auto w = loadWorld(a.world);
     if (!w) return fail(w.error());
     fixed = std::move(*w);
   }
@@ -335,7 +305,7 @@ int runEval(const EvalArgs& a) {
     const sim::World& world = field ? generated : fixed;
     auto goal = worldGoal(world, field ? std::string("<generated field>") : a.world);
     if (!goal) return fail(goal.error());
-    auto mission = cdl::loadMissionText(evalMission(*goal), "<casebase eval mission>", libs);
+    auto mission = cdl::loadMissionText(casebase::goToCbrMissionCdl(goal->x, goal->y), "<casebase eval mission>", libs);
     if (!mission) return fail(mission.error());
     sim::RunOptions o = base;
     o.seed = seed;
@@ -378,10 +348,151 @@ int runEval(const EvalArgs& a) {
   return kExitOk;
 }
 
+
+// ---- tune ------------------------------------------------------------------------------------------
+
+struct TuneArgs {
+  std::string cases;
+  std::string output;
+  std::vector<int> keep;
+  int fields = 4;
+  int held_out = 10;
+  std::vector<double> density = {0.15};
+  int evals = 60;
+  std::string algorithm = "bobyqa";
+  std::uint64_t seed = 1;
+  std::int64_t max_steps = 3000;
+  std::string size = "100x100";
+  std::string report;
+  bool json = false;
+};
+
+// The command line that regenerates a report (recorded in its markdown).
+std::string tuneCommand(const TuneArgs& a) {
+  std::string c = fmt::format("mforge casebase tune {} -o {}", a.cases, a.output);
+  if (!a.keep.empty()) {
+    c += " --keep";
+    for (int k : a.keep) c += fmt::format(" {}", k);
+  }
+  c += " --density";
+  for (double d : a.density) c += fmt::format(" {}", d);
+  c += fmt::format(" --fields {} --held-out {} --evals {} --algorithm {} --seed {} --max-steps {} --size {}", a.fields,
+                   a.held_out, a.evals, a.algorithm, a.seed, a.max_steps, a.size);
+  if (!a.report.empty()) c += fmt::format(" --report {}", a.report);
+  return c;
+}
+
+// Held-out solved % and mean steps against the library size, untuned and tuned, side by side.
+std::string tuneSvg(const casebase::TuneResult& r) {
+  auto series = [&](bool tuned, auto value) {
+    experiments::LineSeries s;
+    s.name = tuned ? "tuned" : "untuned";
+    s.dashed = !tuned;
+    for (const casebase::TuneRow& row : r.rows)
+      if (row.tuned == tuned) {
+        s.x.push_back(row.cases);
+        s.y.push_back(value(row.held_out));
+      }
+    return s;
+  };
+  auto solved = [](const casebase::TuneScore& s) { return s.runs ? 100.0 * s.solved / s.runs : 0.0; };
+  auto steps = [](const casebase::TuneScore& s) { return s.solved ? s.mean_steps : std::nan(""); };
+  experiments::LinePlot a{"Held-out runs solved", "cases in the library", "solved (%)",
+                          {series(false, solved), series(true, solved)}};
+  experiments::LinePlot b{"Held-out mean steps (solved runs)", "cases in the library", "mean steps",
+                          {series(false, steps), series(true, steps)}};
+  std::string left = experiments::renderLinePlot(a), right = experiments::renderLinePlot(b);
+  right.replace(0, 4, fmt::format("<svg x=\"{}\"", a.width));
+  return fmt::format("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\">\n",
+                     a.width + b.width, std::max(a.height, b.height)) +
+         left + right + "</svg>\n";
+}
+
+int runTune(const TuneArgs& a) {
+  casebase::TuneOptions o;
+  o.keep = a.keep;
+  o.fields = a.fields;
+  o.held_out = a.held_out;
+  o.densities = a.density;
+  o.evals = a.evals;
+  o.seed = a.seed;
+  o.max_steps = a.max_steps;
+  if (a.algorithm == "bobyqa") o.algorithm = casebase::TuneAlgorithm::kBobyqa;
+  else if (a.algorithm == "cobyla") o.algorithm = casebase::TuneAlgorithm::kCobyla;
+  else return fail(Error{ErrorCode::kUsage, fmt::format("--algorithm expects bobyqa or cobyla, got '{}'", a.algorithm), {}});
+  auto size = parseSize(a.size);
+  if (!size) return fail(size.error());
+  o.width = size->first;
+  o.height = size->second;
+  if (auto v = o.validate(); !v) return fail(v.error());
+  auto lib = casebase::readCaseLibraryFile(a.cases);
+  if (!lib) return fail(lib.error());
+  if (lib->cases.empty()) return fail(badInput(SourceLocation{a.cases, 0, 0}, "the library has no case to tune"));
+  auto result = casebase::tune(*lib, o, [](const std::string& line) { std::fprintf(stderr, "%s\n", line.c_str()); });
+  if (!result) return fail(result.error());
+  std::string text;
+  if (endsWith(a.output, ".cases")) {
+    auto t = casebase::writeCasesText(result->library);
+    if (!t) return fail(t.error());
+    text = *t;
+  } else {
+    text = casebase::writeCasesJson(result->library);
+  }
+  if (auto w = writeArtifact(a.output, text, {a.cases}); !w) return fail(w.error());
+  std::vector<std::string> written = {a.output};
+  if (!a.report.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(a.report, ec);
+    if (ec) return fail(Error{ErrorCode::kIo, fmt::format("cannot create {}: {}", a.report, ec.message()), {}});
+    const std::string stem = (std::filesystem::path(a.report) / "casebase-tune").string();
+    const std::pair<std::string, std::string> files[] = {
+        {stem + ".csv", casebase::tuneCsv(*result)},
+        {stem + ".md", casebase::tuneMarkdown(*result, o, tuneCommand(a))},
+        {stem + ".svg", tuneSvg(*result)}};
+    for (const auto& [path, content] : files) {
+      if (auto w = writeArtifact(path, content, {a.cases}); !w) return fail(w.error());
+      written.push_back(path);
+    }
+  }
+  const casebase::TuneRow& first = result->rows.front();
+  const casebase::TuneRow& last = result->rows.back();
+  if (a.json) {
+    nlohmann::ordered_json j;
+    j["output"] = a.output;
+    j["cases_in"] = first.cases;
+    j["cases_out"] = last.cases;
+    j["held_out_solved_untuned"] = first.held_out.solved;
+    j["held_out_solved_tuned"] = last.held_out.solved;
+    j["held_out_runs"] = last.held_out.runs;
+    nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+    for (const casebase::TuneRow& r : result->rows) {
+      auto score = [](const casebase::TuneScore& s) {
+        nlohmann::ordered_json e;
+        e["runs"] = s.runs;
+        e["solved"] = s.solved;
+        e["mean_steps"] = s.solved ? nlohmann::ordered_json(s.mean_steps) : nlohmann::ordered_json(nullptr);
+        e["mean_distance"] = s.solved ? nlohmann::ordered_json(s.mean_distance) : nlohmann::ordered_json(nullptr);
+        e["objective"] = s.objective;
+        return e;
+      };
+      rows.push_back({{"cases", r.cases}, {"tuned", r.tuned}, {"evaluations", r.evaluations}, {"train", score(r.train)},
+                      {"held_out", score(r.held_out)}});
+    }
+    j["rows"] = rows;
+    j["written"] = written;
+    printJson(j);
+  } else {
+    std::fprintf(stderr, "%s: %d case(s) (from %d), held-out solved %d of %d (untuned %d-case library: %d)\n",
+                 a.output.c_str(), last.cases, first.cases, last.held_out.solved, last.held_out.runs, first.cases,
+                 first.held_out.solved);
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 void registerCasebaseCommands(CLI::App& app, Dispatcher& dispatcher) {
-  auto* cb = app.add_subcommand("casebase", "CBR case libraries: learn one from run logs, show one, evaluate one");
+  auto* cb = app.add_subcommand("casebase", "CBR case libraries: learn one from run logs, show, evaluate or tune one");
   cb->require_subcommand(1);
 
   auto t = std::make_shared<TrainArgs>();
@@ -416,6 +527,25 @@ void registerCasebaseCommands(CLI::App& app, Dispatcher& dispatcher) {
       ->capture_default_str()->check(CLI::Range(std::int64_t{1}, std::int64_t{100'000'000}));
   eval->add_flag("--json", e->json, "Print a JSON summary on stdout");
   dispatcher.bind(eval, [e] { return runEval(*e); });
+
+  auto u = std::make_shared<TuneArgs>();
+  auto* tn = cb->add_subcommand("tune", "Fine-tune a library's outputs with NLopt over simulated GoTo_CBR runs, and shrink it");
+  tn->add_option("CASES", u->cases, "Case library (.cases or .json)")->required();
+  tn->add_option("-o,--output", u->output, "Tuned library to write (.json, or MissionLab .cases)")->required();
+  tn->add_option("--keep", u->keep, "Library sizes to shrink to, decreasing (the most used cases are kept, then re-tuned)");
+  tn->add_option("--fields", u->fields, "Training fields per density")->capture_default_str();
+  tn->add_option("--held-out", u->held_out, "Held-out fields per density (the reported performance)")->capture_default_str();
+  tn->add_option("--density", u->density, "Field densities")->capture_default_str();
+  tn->add_option("--evals", u->evals, "Objective evaluations per library size (the untuned one included)")
+      ->capture_default_str();
+  tn->add_option("--algorithm", u->algorithm, "NLopt algorithm: bobyqa or cobyla")->capture_default_str();
+  tn->add_option("--seed", u->seed, "First field seed (held-out fields start 1000000 later)")->capture_default_str();
+  tn->add_option("--max-steps", u->max_steps, "Cycles before a run counts as unsolved")
+      ->capture_default_str()->check(CLI::Range(std::int64_t{1}, std::int64_t{100'000'000}));
+  tn->add_option("--size", u->size, "Field size WxH (m); start (5, H/2), goal (W-5, H/2)")->capture_default_str();
+  tn->add_option("--report", u->report, "Write casebase-tune.{csv,md,svg} (library size vs performance) here");
+  tn->add_flag("--json", u->json, "Print a JSON summary on stdout");
+  dispatcher.bind(tn, [u] { return runTune(*u); });
 }
 
 }  // namespace mforge::cli

@@ -46,9 +46,6 @@ Expected<void> writeArtifact(const std::string& path, const std::string& content
 Expected<std::optional<std::vector<runtime::CbrCase>>> loadCaseLibraryFor(const std::string& cases, const std::string& mission_path,
                                                                           const runtime::Mission& mission, int num_regions);
 
-// Reads a Q-table file (docs/formats/qtable.md); a file that does not exist is an empty set.
-// Shared by `mforge run --qtable` and `mforge runtime emit --qtable` (run_commands.cpp).
-Expected<std::vector<sim::QTable>> readQTables(const std::string& path);
 
 // Reads a world (.ovl, docs/formats/world.md) with the simulator's reader, printing its warnings
 // (ignored items) on stderr as `file:line:col: warning: ...`. Every verb that takes --world uses it

@@ -1,9 +1,10 @@
-// mforge experiment pomdp-cost | lm: the seed report's experiments, regenerated (docs/experiments.md).
+// mforge experiment pomdp-cost | lm | qlearn | cbr | hospital | casebase: the seed report's experiments, regenerated (docs/experiments.md).
 // Each verb runs one experiment of the experiments library with its full configuration (flags shrink
 // it) and writes NAME.csv, NAME.svg and NAME.md into -o DIR (docs/results by default).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -11,8 +12,11 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
+#include "mforge/casebase/case_library.hpp"
+#include "mforge/experiments/cbr.hpp"
 #include "mforge/experiments/lm.hpp"
 #include "mforge/experiments/pomdp_cost.hpp"
+#include "mforge/experiments/qlearn.hpp"
 #include "mforge/support/files.hpp"
 #include "mforge/support/format.hpp"
 
@@ -201,6 +205,300 @@ int runLmCommand(const LmArgs& a) {
   return kExitOk;
 }
 
+// --- qlearn -------------------------------------------------------------------------------------
+
+struct QlearnArgs {
+  CommonArgs common;
+  int episodes = QlearnConfig{}.episodes;
+  int eval_every = QlearnConfig{}.eval_every;
+  int eval_runs = QlearnConfig{}.eval_runs;
+  long long max_steps = QlearnConfig{}.max_steps;
+  double gamma = QlearnConfig{}.gamma;
+};
+
+int runQlearnCommand(const QlearnArgs& a) {
+  QlearnConfig config;
+  config.episodes = a.episodes;
+  config.eval_every = a.eval_every;
+  config.eval_runs = a.eval_runs;
+  config.max_steps = a.max_steps;
+  config.gamma = a.gamma;
+  config.seed = a.common.seed;
+  config.progress = progressPrinter(a.common);
+  auto result = runQlearn(config);
+  if (!result) return fail(result.error());
+
+  const std::string command =
+      fmt::format("mforge experiment qlearn --episodes {} --eval-every {} --eval-runs {} --max-steps {} --q-gamma {} --seed {}",
+                  a.episodes, a.eval_every, a.eval_runs, a.max_steps, formatDouble(a.gamma), a.common.seed);
+  auto written = writeOutputs(a.common.out_dir, {{"qlearn.csv", toCsv(qlearnTable(*result, config))},
+                                                 {"qlearn.svg", qlearnSvg(*result, config)},
+                                                 {"qlearn.md", qlearnMarkdown(*result, config, command)}});
+  if (!written) return fail(written.error());
+
+  if (a.common.json) {
+    nlohmann::ordered_json j;
+    j["experiment"] = "qlearn";
+    j["learned_success"] = result->learned_success;
+    j["handmade_success"] = result->handmade_success;
+    j["initial_success"] = result->initial_success;
+    j["episodes"] = a.episodes;
+    j["eval_runs"] = a.eval_runs;
+    nlohmann::ordered_json curve = nlohmann::ordered_json::array();
+    for (const QlearnPoint& p : result->curve) {
+      nlohmann::ordered_json pj;
+      pj["episodes"] = p.episodes;
+      pj["success"] = p.success;
+      pj["train_success"] = p.train_success;  // NaN (no training yet) prints as null
+      curve.push_back(std::move(pj));
+    }
+    j["curve"] = std::move(curve);
+    j["outputs"] = *written;
+    printJson(j);
+  } else {
+    std::printf("%s", toMarkdown(qlearnTable(*result, config)).c_str());
+    std::printf("learned success %s, hand-written FSA %s\n", formatCell(result->learned_success, 3).c_str(),
+                formatCell(result->handmade_success, 3).c_str());
+    for (const auto& p : *written) std::printf("wrote %s\n", p.c_str());
+  }
+  return kExitOk;
+}
+
+// --- cbr | hospital | casebase (experiments 1, 2 and 5) ------------------------------------------
+
+struct CbrArgs {
+  CommonArgs common;
+  std::vector<double> densities = CbrExpConfig{}.densities;
+  int runs = CbrExpConfig{}.runs;
+  int tune_fields = StaticTuneConfig{}.fields;
+  int tune_evals = StaticTuneConfig{}.evals;
+  int library_fields = LibraryConfig{}.tune_fields;
+  int library_evals = LibraryConfig{}.evals;
+  long long max_steps = CbrSetup{}.max_steps;
+  std::string cases;    // use this library instead of building ours
+  std::string shipped = "../shared/missionlab/demos/mars_demos/cbr_behavioral_select.cases";  // casebase only
+  // hospital only
+  int worlds = HospitalConfig{}.worlds;
+  int train_worlds = HospitalConfig{}.train_worlds;
+};
+
+void addCbrOptions(CLI::App* cmd, CbrArgs& a, bool field_experiment) {
+  addCommon(cmd, a.common);
+  if (field_experiment) {
+    cmd->add_option("--densities", a.densities, "Obstacle densities (comma separated)")->delimiter(',')->capture_default_str();
+    cmd->add_option("--runs", a.runs, "Test fields per density")->capture_default_str()->check(CLI::Range(1, 10000));
+    cmd->add_option("--tune-fields", a.tune_fields, "Training fields per density for the static baseline's tuning")
+        ->capture_default_str()->check(CLI::Range(1, 1000));
+    cmd->add_option("--tune-evals", a.tune_evals, "NLopt evaluations per density for the static baseline")
+        ->capture_default_str()->check(CLI::Range(1, 100000));
+  } else {
+    cmd->add_option("--worlds", a.worlds, "Test worlds")->capture_default_str()->check(CLI::Range(1, 10000));
+    cmd->add_option("--train-worlds", a.train_worlds, "Training worlds the static baseline is tuned on")
+        ->capture_default_str()->check(CLI::Range(1, 1000));
+    cmd->add_option("--tune-evals", a.tune_evals, "NLopt evaluations for the static baseline")
+        ->capture_default_str()->check(CLI::Range(1, 100000));
+  }
+  cmd->add_option("--library-fields", a.library_fields, "Training fields per density for tuning our library's outputs")
+      ->capture_default_str()->check(CLI::Range(1, 1000));
+  cmd->add_option("--library-evals", a.library_evals, "NLopt evaluations for our library's outputs")
+      ->capture_default_str()->check(CLI::Range(1, 100000));
+  cmd->add_option("--max-steps", a.max_steps, "Cycle budget of a run (1 s cycles)")
+      ->capture_default_str()->check(CLI::Range(1LL, 10000000LL));
+  cmd->add_option("--cases", a.cases, "Use this case library (.json or .cases) instead of building ours");
+}
+
+std::string joinNumbers(const std::vector<double>& v) {
+  std::string s;
+  for (double x : v) s += (s.empty() ? "" : ",") + formatDouble(x);
+  return s;
+}
+
+// Fills what the three experiments share; returns the library flags of the regenerating command.
+Expected<std::string> cbrCommon(const CbrArgs& a, CbrSetup& setup, LibraryConfig& library,
+                                std::optional<casebase::CaseLibrary>& cases, std::string& cases_name) {
+  setup.max_steps = a.max_steps;
+  setup.seed = a.common.seed;
+  library.tune_fields = a.library_fields;
+  library.evals = a.library_evals;
+  std::string flags = fmt::format("--max-steps {} --seed {}", a.max_steps, a.common.seed);
+  if (!a.cases.empty()) {
+    auto lib = casebase::readCaseLibraryFile(a.cases);
+    if (!lib) return lib.error();
+    cases = std::move(*lib);
+    cases_name = a.cases;
+    flags += " --cases " + a.cases;
+  } else {
+    flags += fmt::format(" --library-fields {} --library-evals {}", a.library_fields, a.library_evals);
+  }
+  return flags;
+}
+
+nlohmann::ordered_json nullable(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nullptr; }
+
+nlohmann::ordered_json densitiesJson(const CbrExpResult& r) {
+  nlohmann::ordered_json arr = nlohmann::ordered_json::array();
+  for (const CbrDensityResult& dr : r.densities) {
+    nlohmann::ordered_json d;
+    d["density"] = dr.density;
+    d["static_solved"] = dr.comparisons[0].static_solved;
+    nlohmann::ordered_json systems = nlohmann::ordered_json::array();
+    for (std::size_t s = 0; s < dr.comparisons.size(); ++s) {
+      const Comparison& c = dr.comparisons[s];
+      nlohmann::ordered_json sj;
+      sj["system"] = r.system_names[s];
+      sj["solved"] = c.solved;
+      sj["common_runs"] = c.common;
+      sj["improvement_distance_pct"] = nullable(c.improvement_distance_pct);
+      sj["improvement_steps_pct"] = nullable(c.improvement_steps_pct);
+      systems.push_back(std::move(sj));
+    }
+    d["systems"] = std::move(systems);
+    arr.push_back(std::move(d));
+  }
+  return arr;
+}
+
+int runCbrCommand(const CbrArgs& a) {
+  CbrExpConfig config;
+  auto flags = cbrCommon(a, config.setup, config.library, config.cases, config.cases_name);
+  if (!flags) return fail(flags.error());
+  config.densities = a.densities;
+  config.runs = a.runs;
+  config.tune.fields = a.tune_fields;
+  config.tune.evals = a.tune_evals;
+  config.library.densities = a.densities;
+  config.progress = progressPrinter(a.common);
+  auto result = runCbrExperiment(config);
+  if (!result) return fail(result.error());
+  const std::string command =
+      fmt::format("mforge experiment cbr --densities {} --runs {} --tune-fields {} --tune-evals {} {}",
+                  joinNumbers(a.densities), a.runs, a.tune_fields, a.tune_evals, *flags);
+  std::vector<std::pair<std::string, std::string>> files = {
+      {"cbr.csv", toCsv(cbrTable(*result, config))},
+      {"cbr-runs.csv", toCsv(cbrRunsTable(*result, config))},
+      {"cbr.svg", cbrSvg(*result, config)},
+      {"cbr.md", cbrMarkdown(*result, config, command, "Experiment 1: CBR vs NLopt-tuned static parameters")}};
+  if (result->built) files.push_back({"cbr-library.json", casebase::writeCasesJson(result->library.library)});
+  auto written = writeOutputs(a.common.out_dir, files);
+  if (!written) return fail(written.error());
+  if (a.common.json) {
+    nlohmann::ordered_json j;
+    j["experiment"] = "cbr";
+    j["mean_improvement_distance_pct"] = nullable(result->mean_improvement_distance_pct[0]);
+    j["mean_improvement_steps_pct"] = nullable(result->mean_improvement_steps_pct[0]);
+    j["cbr_solved"] = result->solved[0];
+    j["static_solved"] = result->static_solved;
+    j["cbr_never_solves_fewer"] = static_cast<bool>(result->never_fewer[0]);
+    j["library_cases"] = result->library.library.cases.size();
+    j["densities"] = densitiesJson(*result);
+    j["outputs"] = *written;
+    printJson(j);
+  } else {
+    std::printf("%s", toMarkdown(cbrTable(*result, config)).c_str());
+    for (const auto& p : *written) std::printf("wrote %s\n", p.c_str());
+  }
+  return kExitOk;
+}
+
+int runCasebaseExpCommand(const CbrArgs& a) {
+  CbrExpConfig config;
+  auto flags = cbrCommon(a, config.setup, config.library, config.cases, config.cases_name);
+  if (!flags) return fail(flags.error());
+  config.densities = a.densities;
+  config.runs = a.runs;
+  config.tune.fields = a.tune_fields;
+  config.tune.evals = a.tune_evals;
+  config.library.densities = a.densities;
+  config.progress = progressPrinter(a.common);
+  bool shipped = false;
+  std::error_code ec;
+  if (!a.shipped.empty() && std::filesystem::exists(a.shipped, ec)) {
+    auto lib = casebase::readCaseLibraryFile(a.shipped);
+    if (!lib) return fail(lib.error());
+    config.others.emplace_back("shipped MissionLab library", std::move(*lib));
+    shipped = true;
+  } else if (config.progress) {
+    config.progress(fmt::format("casebase: the shipped library '{}' is absent: reporting the learned library only", a.shipped));
+  }
+  auto result = runCbrExperiment(config);
+  if (!result) return fail(result.error());
+  std::string command = fmt::format("mforge experiment casebase --densities {} --runs {} --tune-fields {} --tune-evals {} {}",
+                                    joinNumbers(a.densities), a.runs, a.tune_fields, a.tune_evals, *flags);
+  if (shipped) command += " --shipped " + a.shipped;
+  std::string md = cbrMarkdown(*result, config, command, "Experiment 5: learned vs shipped case library");
+  if (!shipped)
+    md += fmt::format("\nThe shipped MissionLab library ({}) was not found: only the learned library is reported.\n", a.shipped);
+  auto written = writeOutputs(a.common.out_dir, {{"casebase.csv", toCsv(cbrTable(*result, config))},
+                                                 {"casebase-runs.csv", toCsv(cbrRunsTable(*result, config))},
+                                                 {"casebase.svg", cbrSvg(*result, config)},
+                                                 {"casebase.md", md}});
+  if (!written) return fail(written.error());
+  auto both = [&](std::size_t s) {
+    return nullable((result->mean_improvement_distance_pct[s] + result->mean_improvement_steps_pct[s]) / 2.0);
+  };
+  if (a.common.json) {
+    nlohmann::ordered_json j;
+    j["experiment"] = "casebase";
+    // The mean of the distance and steps improvements (each averaged over the densities).
+    j["learned_improvement_pct"] = both(0);
+    j["shipped_improvement_pct"] = shipped ? both(1) : nlohmann::ordered_json(nullptr);
+    j["learned_improvement_distance_pct"] = nullable(result->mean_improvement_distance_pct[0]);
+    j["learned_improvement_steps_pct"] = nullable(result->mean_improvement_steps_pct[0]);
+    j["learned_solved"] = result->solved[0];
+    if (shipped) {
+      j["shipped_improvement_distance_pct"] = nullable(result->mean_improvement_distance_pct[1]);
+      j["shipped_improvement_steps_pct"] = nullable(result->mean_improvement_steps_pct[1]);
+      j["shipped_solved"] = result->solved[1];
+    }
+    j["shipped_found"] = shipped;
+    j["static_solved"] = result->static_solved;
+    j["densities"] = densitiesJson(*result);
+    j["outputs"] = *written;
+    printJson(j);
+  } else {
+    std::printf("%s", toMarkdown(cbrTable(*result, config)).c_str());
+    for (const auto& p : *written) std::printf("wrote %s\n", p.c_str());
+  }
+  return kExitOk;
+}
+
+int runHospitalCommand(const CbrArgs& a) {
+  HospitalConfig config;
+  auto flags = cbrCommon(a, config.setup, config.library, config.cases, config.cases_name);
+  if (!flags) return fail(flags.error());
+  config.worlds = a.worlds;
+  config.train_worlds = a.train_worlds;
+  config.tune_evals = a.tune_evals;
+  config.progress = progressPrinter(a.common);
+  auto result = runHospital(config);
+  if (!result) return fail(result.error());
+  const std::string command = fmt::format("mforge experiment hospital --worlds {} --train-worlds {} --tune-evals {} {}",
+                                          a.worlds, a.train_worlds, a.tune_evals, *flags);
+  auto written = writeOutputs(a.common.out_dir, {{"hospital.csv", toCsv(hospitalTable(*result))},
+                                                 {"hospital.svg", hospitalSvg(*result, config)},
+                                                 {"hospital.md", hospitalMarkdown(*result, config, command)}});
+  if (!written) return fail(written.error());
+  const Comparison& c = result->comparison;
+  if (a.common.json) {
+    nlohmann::ordered_json j;
+    j["experiment"] = "hospital";
+    j["improvement_distance_pct"] = nullable(c.improvement_distance_pct);
+    j["improvement_steps_pct"] = nullable(c.improvement_steps_pct);
+    j["cbr_solved"] = c.solved;
+    j["static_solved"] = c.static_solved;
+    j["common_runs"] = c.common;
+    j["worlds"] = a.worlds;
+    j["outputs"] = *written;
+    printJson(j);
+  } else {
+    std::printf("%s", toMarkdown(hospitalTable(*result)).c_str());
+    std::printf("distance %s%% and steps %s%% better with CBR over %d common runs\n",
+                formatCell(c.improvement_distance_pct, 1).c_str(), formatCell(c.improvement_steps_pct, 1).c_str(), c.common);
+    for (const auto& p : *written) std::printf("wrote %s\n", p.c_str());
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 void registerExperimentCommands(CLI::App& app, Dispatcher& dispatcher) {
@@ -230,6 +528,38 @@ void registerExperimentCommands(CLI::App& app, Dispatcher& dispatcher) {
   c_lm->add_option("--max-steps", lm.max_steps, "Cycle budget of a run (1 s cycles)")
       ->capture_default_str()->check(CLI::Range(1LL, 10000000LL));
   dispatcher.bind(c_lm, [] { return runLmCommand(lm); });
+
+  static QlearnArgs ql;
+  auto* c_ql = ex->add_subcommand("qlearn", "Intercept scenario: QLEARN learning curve vs the hand-written FSA");
+  addCommon(c_ql, ql.common);
+  c_ql->add_option("--episodes", ql.episodes, "Training episodes (the Q table carried)")
+      ->capture_default_str()->check(CLI::Range(0, 1000000));
+  c_ql->add_option("--eval-every", ql.eval_every, "Evaluate after every K training episodes")
+      ->capture_default_str()->check(CLI::Range(1, 1000000));
+  c_ql->add_option("--eval-runs", ql.eval_runs, "Evaluation episodes (fixed seeds; the FSA runs the same)")
+      ->capture_default_str()->check(CLI::Range(1, 100000));
+  c_ql->add_option("--max-steps", ql.max_steps, "Cycle budget of an episode (1 s cycles)")
+      ->capture_default_str()->check(CLI::Range(1LL, 10000000LL));
+  c_ql->add_option("--q-gamma", ql.gamma, "QLEARN discount factor (mforge run --q-gamma)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  dispatcher.bind(c_ql, [] { return runQlearnCommand(ql); });
+
+  static CbrArgs cbr;
+  auto* c_cbr = ex->add_subcommand("cbr", "CBR vs NLopt-tuned static GoTo over random fields of density 0.05...0.40");
+  addCbrOptions(c_cbr, cbr, true);
+  dispatcher.bind(c_cbr, [] { return runCbrCommand(cbr); });
+
+  static CbrArgs hosp;
+  auto* c_hosp = ex->add_subcommand("hospital", "Hospital approach: CBR vs static GoTo across five bands of different density");
+  addCbrOptions(c_hosp, hosp, false);
+  dispatcher.bind(c_hosp, [] { return runHospitalCommand(hosp); });
+
+  static CbrArgs cbx;
+  auto* c_cbx = ex->add_subcommand("casebase", "Our learned case library vs MissionLab's shipped one on the experiment-1 fields");
+  addCbrOptions(c_cbx, cbx, true);
+  c_cbx->add_option("--shipped", cbx.shipped, "MissionLab's cbr_behavioral_select.cases (skipped when absent)")
+      ->capture_default_str();
+  dispatcher.bind(c_cbx, [] { return runCasebaseExpCommand(cbx); });
 }
 
 }  // namespace mforge::cli

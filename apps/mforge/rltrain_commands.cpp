@@ -1,13 +1,21 @@
-// mforge rltrain vi | pi: value iteration and policy iteration on an explicit MDP (docs/rltrain.md).
+// mforge rltrain vi | pi: value iteration and policy iteration on an explicit MDP; mforge rltrain q:
+// Q-learning of QLEARN tables from run logs or simulated episodes (docs/rltrain.md).
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
 #include "cli.hpp"
+#include "mforge/rltrain/qtable_file.hpp"
+#include "mforge/cdlgen/frontend.hpp"
 #include "mforge/rltrain/mdp.hpp"
 #include "mforge/rltrain/policy_io.hpp"
+#include "mforge/rltrain/qlearn.hpp"
 #include "mforge/rltrain/solve.hpp"
+#include "mforge/sim/world.hpp"
 #include "mforge/support/format.hpp"
 
 namespace mforge::cli {
@@ -111,10 +119,184 @@ void addCommonOptions(CLI::App* cmd, SolveMdpArgs& args) {
                 "Accept a POMDP and solve its fully observable MDP (observations ignored)");
 }
 
+// ---- rltrain q: Q-learning of QLEARN tables (docs/rltrain.md "rltrain q") ----------------------
+
+struct QArgs {
+  std::vector<std::string> logs;
+  std::string output;
+  std::string init;                // --init Q0.json: starting tables
+  int sweeps = rltrain::QOfflineOptions{}.sweeps;
+  double alpha = rltrain::QOfflineOptions{}.alpha;
+  double gamma = -1.0;             // offline: the logs'; online: 0.8 (mforge run --q-gamma)
+  std::uint64_t seed = 1;
+  long max_transitions = static_cast<long>(rltrain::QOfflineOptions{}.max_transitions);
+  bool json = false;
+  bool online = false;
+  std::string mission, world;
+  std::vector<std::string> libs;
+  int episodes = 10;
+  std::int64_t max_steps = 5000;
+};
+
+Expected<std::vector<sim::QTable>> loadInit(const QArgs& a) {
+  if (a.init.empty()) return std::vector<sim::QTable>{};
+  if (!std::filesystem::exists(a.init)) return badInput({a.init, 0, 0}, "no such Q-table file (--init)");
+  return rltrain::readQTableFile(a.init);
+}
+
+nlohmann::ordered_json tablesJson(const std::vector<sim::QTable>& tables) {
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const sim::QTable& t : tables) {
+    nlohmann::ordered_json e;
+    e["robot"] = t.robot;
+    e["learner"] = t.learner;
+    e["states"] = t.states;
+    e["actions"] = t.actions;
+    e["greedy"] = rltrain::greedyActions(t);
+    list.push_back(e);
+  }
+  return list;
+}
+
+void printTables(const std::vector<sim::QTable>& tables) {
+  for (const sim::QTable& t : tables) {
+    std::printf("  table        %s learner %d: %d states x %d actions, greedy action per state:\n", t.robot.c_str(),
+                t.learner, t.states, t.actions);
+    std::vector<int> g = rltrain::greedyActions(t);
+    const int shown = std::min(t.states, kPrintedStates);
+    for (int s = 0; s < shown; ++s) {
+      const int a = g[static_cast<std::size_t>(s)], n = t.actions;
+      std::printf("    s%d (running %s, bits %d) -> %d %s\n", s, t.assemblages[static_cast<std::size_t>(s % n)].c_str(),
+                  s / n, a, t.assemblages[static_cast<std::size_t>(a)].c_str());
+    }
+    if (shown < t.states) std::printf("    ... %d more states\n", t.states - shown);
+  }
+}
+
+int runQOffline(const QArgs& a) {
+  if (a.logs.empty()) return fail(Error{ErrorCode::kUsage, "rltrain q needs run logs (or --online)", {}});
+  rltrain::QOfflineOptions o;
+  o.sweeps = a.sweeps;
+  o.alpha = a.alpha;
+  o.gamma = a.gamma;
+  o.seed = a.seed;
+  if (a.max_transitions < 1) return fail(Error{ErrorCode::kUsage, "--max-transitions must be positive", {}});
+  o.max_transitions = static_cast<std::size_t>(a.max_transitions);
+  auto init = loadInit(a);
+  if (!init) return fail(init.error());
+  o.init = std::move(*init);
+  auto r = rltrain::trainQOffline(a.logs, o);
+  if (!r) {
+    Error e = r.error();
+    if (!a.init.empty() && e.message.rfind("initial Q-table", 0) == 0) e.where = SourceLocation{a.init, 0, 0};
+    return fail(e);
+  }
+  if (auto w = writeArtifact(a.output, rltrain::qTableFileJson(r->tables, r->mission), a.logs); !w)
+    return fail(w.error());
+  const double last = r->sweep_delta.back();
+  if (a.json) {
+    nlohmann::ordered_json j;
+    j["mode"] = "offline";
+    j["logs"] = r->logs;
+    j["records"] = r->records;
+    j["decisions"] = r->decisions;
+    j["transitions"] = r->transitions;
+    j["sweeps"] = r->sweeps;
+    j["alpha"] = a.alpha;
+    j["max_delta_last_sweep"] = last;
+    j["sweep_delta"] = r->sweep_delta;
+    j["tables"] = tablesJson(r->tables);
+    j["output"] = a.output;
+    printJson(j);
+  } else {
+    std::printf("rltrain q: %lld log(s), %lld step records, %lld decisions, %lld transitions\n",
+                static_cast<long long>(r->logs), static_cast<long long>(r->records),
+                static_cast<long long>(r->decisions), static_cast<long long>(r->transitions));
+    std::printf("  sweeps       %d (alpha %s, gamma %s)\n", r->sweeps, formatDouble(a.alpha).c_str(),
+                formatDouble(r->tables.front().gamma).c_str());
+    std::printf("  max |dQ|     %s (last sweep; first %s)\n", formatSig(last, 3).c_str(),
+                formatSig(r->sweep_delta.front(), 3).c_str());
+    printTables(r->tables);
+    std::printf("  wrote        %s\n", a.output.c_str());
+  }
+  return kExitOk;
+}
+
+int runQOnline(const QArgs& a) {
+  if (!a.logs.empty()) return fail(Error{ErrorCode::kUsage, "--online trains in the simulator: give no run logs", {}});
+  if (a.mission.empty() || a.world.empty())
+    return fail(Error{ErrorCode::kUsage, "--online needs --mission M.cdl and --world W.ovl", {}});
+  rltrain::QOnlineOptions o;
+  o.episodes = a.episodes;
+  o.run.seed = a.seed;
+  o.run.max_steps = a.max_steps;
+  o.run.mission_path = a.mission;
+  o.run.q_gamma = a.gamma < 0.0 ? sim::RunOptions{}.q_gamma : a.gamma;
+  if (auto v = o.run.validate(); !v) return fail(v.error());
+  auto init = loadInit(a);
+  if (!init) return fail(init.error());
+  o.init = std::move(*init);
+
+  cdl::LibraryOptions libs;
+  libs.dirs = a.libs;
+  if (libs.dirs.empty())
+    if (const char* env = std::getenv("MFORGE_CDL_LIB"); env && *env) libs.dirs.push_back(env);
+  auto loaded = cdl::loadMissionFile(a.mission, libs);
+  if (!loaded) return fail(loaded.error());
+  auto cases = loadCaseLibraryFor("", a.mission, loaded->mission, o.run.cbr.features.num_regions);
+  if (!cases) return fail(cases.error());
+  if (*cases) o.run.cbr_cases = std::move(**cases);
+  auto world = loadWorld(a.world);
+  if (!world) return fail(world.error());
+
+  auto r = rltrain::trainQOnline(loaded->mission, *world, o);
+  if (!r) {
+    Error e = r.error();
+    if (e.where.file.empty() && e.code == ErrorCode::kBadInput) e.where = SourceLocation{a.mission, 0, 0};
+    return fail(e);
+  }
+  if (auto w = writeArtifact(a.output, rltrain::qTableFileJson(r->tables, a.mission), {a.mission, a.world}); !w)
+    return fail(w.error());
+  if (a.json) {
+    nlohmann::ordered_json j;
+    j["mode"] = "online";
+    j["episodes"] = static_cast<int>(r->episodes.size());
+    int completed = 0;
+    nlohmann::ordered_json curve = nlohmann::ordered_json::array();
+    for (const rltrain::QEpisode& e : r->episodes) {
+      completed += e.completed ? 1 : 0;
+      nlohmann::ordered_json row;
+      row["episode"] = e.episode;
+      row["seed"] = e.seed;
+      row["completed"] = e.completed;
+      row["steps"] = e.steps;
+      row["decisions"] = e.decisions;
+      row["reward"] = e.reward;
+      curve.push_back(row);
+    }
+    j["completed"] = completed;
+    j["curve"] = curve;
+    j["tables"] = tablesJson(r->tables);
+    j["output"] = a.output;
+    printJson(j);
+  } else {
+    std::printf("rltrain q --online: %d episode(s) of %s in %s, seeds %llu..%llu\n", a.episodes, a.mission.c_str(),
+                a.world.c_str(), static_cast<unsigned long long>(a.seed),
+                static_cast<unsigned long long>(a.seed + static_cast<std::uint64_t>(a.episodes) - 1));
+    std::printf("  episode  completed    steps  decisions      reward\n");
+    for (const rltrain::QEpisode& e : r->episodes)
+      std::printf("  %7d  %9s  %7lld  %9lld  %10s\n", e.episode, e.completed ? "yes" : "no",
+                  static_cast<long long>(e.steps), static_cast<long long>(e.decisions), formatSig(e.reward, 6).c_str());
+    printTables(r->tables);
+    std::printf("  wrote        %s\n", a.output.c_str());
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 void registerRltrainCommands(CLI::App& app, Dispatcher& dispatcher) {
-  auto* rl = app.add_subcommand("rltrain", "MDPs: value iteration, policy iteration");
+  auto* rl = app.add_subcommand("rltrain", "MDPs (value and policy iteration) and Q-learning of QLEARN tables");
   rl->require_subcommand(1);
 
   static SolveMdpArgs vi;
@@ -133,6 +315,31 @@ void registerRltrainCommands(CLI::App& app, Dispatcher& dispatcher) {
   c_pi->add_option("--max-iterations", pi.max_iterations, "Improvement-step budget (exit 1 when spent)")
       ->check(CLI::PositiveNumber);
   dispatcher.bind(c_pi, [] { return runSolveMdp(pi, "pi"); });
+
+  static QArgs q;
+  auto* c_q = rl->add_subcommand("q", "Q-learning of QLEARN tables from run logs (or --online in the simulator)");
+  c_q->add_option("LOG", q.logs, "Run logs with QLEARN decisions (mforge run --log; docs/formats/runlog.md)");
+  c_q->add_option("-o,--output", q.output, "Q-table file to write (docs/formats/qtable.md)")->required();
+  c_q->add_option("--sweeps", q.sweeps, "Offline: passes of Watkins updates over the replay buffer")
+      ->capture_default_str()->check(CLI::Range(1, 1000000));
+  c_q->add_option("--alpha", q.alpha, "Offline: learning rate of the sweeps")->capture_default_str();
+  c_q->add_option("--gamma", q.gamma, "Discount (default: the logs' / 0.8 online, as mforge run --q-gamma)");
+  c_q->add_option("--seed", q.seed,
+                  "Offline: seed of the U[1,2) start tables; online: seed of episode 0 (episode i: S+i)")
+      ->capture_default_str();
+  c_q->add_option("--init", q.init, "Start from this Q-table file (tables matched by robot and learner)");
+  c_q->add_option("--max-transitions", q.max_transitions, "Offline: replay buffer limit (24 bytes per transition)")
+      ->capture_default_str();
+  c_q->add_flag("--json", q.json, "Print the summary as one JSON object");
+  c_q->add_flag("--online", q.online, "Train by running episodes in the simulator instead of reading logs");
+  c_q->add_option("--mission", q.mission, "Online: the CDL mission");
+  c_q->add_option("--world", q.world, "Online: the world (.ovl)");
+  c_q->add_option("--lib", q.libs, "Online: CDL library directory (default $MFORGE_CDL_LIB, else ours)");
+  c_q->add_option("--episodes", q.episodes, "Online: episodes to run")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
+  c_q->add_option("--max-steps", q.max_steps, "Online: cycles per episode")->capture_default_str();
+  dispatcher.bind(c_q, [] { return q.online ? runQOnline(q) : runQOffline(q); });
 }
 
 }  // namespace mforge::cli

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
+#include "mforge/rltrain/qtable_file.hpp"
 #include "mforge/cdlgen/frontend.hpp"
 #include "mforge/emit/emit.hpp"
 #include "mforge/runtime/program.hpp"
@@ -74,7 +75,7 @@ int runEmit(const EmitArgs& a) {
   info.robot_name = emit::robotName(mission, index);
   if (!a.qtable.empty()) {
     if (!std::filesystem::exists(a.qtable)) return fail(badInput({a.qtable, 0, 0}, "no such Q-table file"));
-    auto tables = readQTables(a.qtable);
+    auto tables = rltrain::readQTableFile(a.qtable);
     if (!tables) return fail(tables.error());
     for (const sim::QTable& t : *tables) {
       if (t.robot != info.robot_name) continue;

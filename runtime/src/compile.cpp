@@ -67,7 +67,8 @@ class Compiler {
       prog_.uses_obstacles = true;
       if (n.range > prog_.max_obstacle_range) prog_.max_obstacle_range = n.range;
     }
-    if (n.kind == SchemaKind::kMoveToObject || n.kind == SchemaKind::kAvoidObjects) noteObjects(n.range);
+    if (n.kind == SchemaKind::kMoveToObject || n.kind == SchemaKind::kAvoidObjects || n.kind == SchemaKind::kIntercept)
+      noteObjects(n.range);
     if (n.kind == SchemaKind::kAvoidPast) prog_.uses_past_grid = true;
     return static_cast<int>(prog_.schemas.size()) - 1;
   }
@@ -377,6 +378,23 @@ bool Compiler::state(const State& s, int& behavior) {
   if (a == "MoveTo" || a == "MoveToward") {
     if (urban && a == "MoveToward") return toObjectShape(1u << 7, 1.0, 1.0, 2.2, 0.3);
     return toObjectShape(0u, 1.0, 1.0, 3.0, 0.5);
+  }
+  if (a == "Intercept") {  // mforge's own (agents.gen): MoveTo's shape with INTERCEPT for MOVE_TO
+    std::uint32_t cls = 0;
+    double g = 0, lead = 0, av = 0, wg = 0, sp = 0, mg = 0;
+    if (!classes(ps, "Objects", 0u, cls) || !num(ps, "intercept_gain", 1.0, g) ||
+        !num(ps, "max_lead_time", 30.0, lead) || !num(ps, "avoid_obstacle_gain", 1.0, av) ||
+        !num(ps, "wander_gain", 0.0, wg) || !num(ps, "avoid_obstacle_sphere", 3.0, sp) ||
+        !num(ps, "avoid_obstacle_safety_margin", 0.5, mg))
+      return false;
+    if (!(lead >= 0.0 && lead <= 1e6)) return fail("parameter %max_lead_time must be in [0, 1e6] seconds");
+    SchemaNode n;
+    n.kind = SchemaKind::kIntercept;
+    n.weight = g; n.a = lead; n.classes = cls; n.range = 1000.0;
+    addSchema(n);
+    obs(av, sp, mg, 1000.0);
+    wnd(wg, 10);
+    return finish();
   }
   if (a == "Follow") return toObjectShape(1u << 10, 1.0, 0.5, 1.2, 0.3);
   if (a == "StayWith") return toObjectShape(1u << 0, 1.0, 0.5, 1.2, 0.3);

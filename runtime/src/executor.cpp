@@ -369,6 +369,15 @@ Vec2 Executor::runSchema(SchemaNode& n) {
       Vec2 to_goal = n.goal - pos;
       return rotateDeg(Vec2(1.0, 0.0), atan2Deg(to_goal.y, to_goal.x) + atan2Deg(n.b, n.a) - heading);
     }
+    case SchemaKind::kIntercept: {
+      // The assumed robot speed is what DRIVE makes of this node's unit vector at its COOP weight.
+      if (fresh) n.intercept.reset();
+      int c = prim::closestObject(fr.objects, fr.num_objects, n.range, n.classes, n.remove_these);
+      double speed = program_.drive.base_vel * n.weight;
+      if (speed > program_.drive.max_vel) speed = program_.drive.max_vel;
+      return prim::intercept(n.intercept, c >= 0, c >= 0 ? fr.objects[c].id : -1,
+                             c >= 0 ? fr.objects[c].center : Vec2(), pos, heading, fr.objects_time, speed, n.a);
+    }
     case SchemaKind::kAvoidPast:
       if (!past_.cells) return Vec2();
       return prim::avoidPast(past_, n.persistence, n.mark, fr.pose);

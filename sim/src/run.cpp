@@ -1,6 +1,7 @@
 // The run loop of `mforge run` (run.hpp, docs/sim.md "mforge run").
 #include "mforge/sim/run.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <set>
@@ -38,6 +39,16 @@ namespace {
 
 constexpr int kMovingIdBase = 1'000'000;  // ids of MOVING objects: kMovingIdBase + index
 
+// MissionLab's console keeps a robot's position in [0.5, W - 0.5] x [0.5, H - 0.5] of the overlay's
+// MISSION-AREA (PRIMITIVES.md §9); a world without one does not confine its robots.
+constexpr double kAreaInset = 0.5;
+Vec2 clampToArea(const World& world, Vec2 p) {
+  if (!world.has_area || world.width < 2 * kAreaInset || world.height < 2 * kAreaInset) return p;
+  p.x = std::clamp(p.x, kAreaInset, world.width - kAreaInset);
+  p.y = std::clamp(p.y, kAreaInset, world.height - kAreaInset);
+  return p;
+}
+
 // splitmix64 + Box-Muller: portable, seeded Gaussian noise (std::normal_distribution is not portable).
 struct Noise {
   std::uint64_t s;
@@ -64,6 +75,7 @@ struct Robot {
   std::set<std::pair<int, int>> visited;  // (fsa, state index)
   std::vector<int> last_state;             // per FSA, -1 when not started
   bool in_collision = false;
+  std::vector<std::uint64_t> q_queries, q_updates;  // per QLEARN learner: counts after the last cycle
   int carrying = -1;                       // object id
   WorldObject carried;
   RobotResult result;
@@ -197,6 +209,25 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
     info.max_vel = r.program.drive.max_vel;
     for (const rt::FsaEntry& f : r.program.fsas) info.fsas.push_back(f.name);
     info.states_total = r.result.states_total;
+    for (int i = 0; i < r.ex->numQLearners(); ++i) {
+      const rt::QLearnEntry& q = r.ex->qLearner(i);
+      RunLogHeader::RobotInfo::QLearnerInfo qi;
+      qi.states = q.num_states;
+      qi.actions = q.num_actions;
+      for (int t = 0; t < q.num_triggers; ++t)
+        qi.triggers.push_back(r.program.qlearn_trigger_names[static_cast<std::size_t>(q.first_trigger + t)]);
+      for (int a = 0; a < q.num_actions; ++a)
+        qi.assemblages.push_back(r.program.qlearn_action_names[static_cast<std::size_t>(q.first_action + a)]);
+      qi.alpha = q.alpha;  // after --qtable: the rates this run learns with
+      qi.epsilon = q.epsilon;
+      qi.alpha_decay = q.alpha_decay;
+      qi.epsilon_decay = q.epsilon_decay;
+      qi.gamma = opt.q_gamma;
+      qi.action_timeout = q.action_timeout;
+      info.qlearners.push_back(std::move(qi));
+      r.q_queries.push_back(q.queries);
+      r.q_updates.push_back(q.updates);
+    }
     header.robots.push_back(std::move(info));
   }
   if (log) log->header(header);
@@ -321,6 +352,19 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
                                 cmd.events[e].code});
         rec.num_obstacles = f.num_obstacles;
         rec.num_objects = f.num_objects;
+        rec.has_q = r.ex->numQLearners() > 0;
+      }
+      // QLEARN decisions of this cycle: a learner decided when its query count moved (at most once
+      // per cycle); its last decision is then (prev_state, prev_action, prev_reward).
+      for (int i = 0; i < r.ex->numQLearners(); ++i) {
+        const rt::QLearnEntry& q = r.ex->qLearner(i);
+        const auto li = static_cast<std::size_t>(i);
+        if (log && q.queries != r.q_queries[li])
+          rec.q.push_back({i, q.prev_state, q.prev_action, q.prev_reward, q.updates != r.q_updates[li]});
+        r.q_queries[li] = q.queries;
+        r.q_updates[li] = q.updates;
+      }
+      if (log) {
         if (log->logObstacles())
           for (int i = 0; i < f.num_obstacles; ++i)
             rec.obstacles.push_back({Vec2{f.obstacles[i].center.x, f.obstacles[i].center.y}, f.obstacles[i].radius});
@@ -330,10 +374,12 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
       rt::Vec2 d = rt::rotateDeg(cmd.velocity, r.pose.heading_deg) * opt.dt;
       double len = rt::norm(d);
       if (len > 0.0) {
-        r.pose.x += d.x;
-        r.pose.y += d.y;
+        Vec2 from{r.pose.x, r.pose.y};
+        Vec2 to = clampToArea(world, Vec2{r.pose.x + d.x, r.pose.y + d.y});
+        r.pose.x = to.x;
+        r.pose.y = to.y;
         r.pose.heading_deg = rt::atan2Deg(d.y, d.x);
-        r.result.distance += len;
+        r.result.distance += rt::norm(rt::Vec2(to.x - from.x, to.y - from.y));
       }
       bool hit = collides(live, Vec2{r.pose.x, r.pose.y}, kRobotRadius);
       if (hit && !r.in_collision) ++r.result.collisions;

@@ -35,9 +35,31 @@ std::string num(double v) {
 
 std::string pt(Vec2 p) { return fmt::format("[{},{}]", num(p.x), num(p.y)); }
 
+std::string names(const std::vector<std::string>& v) {
+  std::string o = "[";
+  for (std::size_t k = 0; k < v.size(); ++k) o += fmt::format("{}{}", k ? "," : "", jsonString(v[k]));
+  return o + "]";
+}
+
+// The header's "qlearners" of one robot (docs/formats/runlog.md).
+std::string qLearners(const std::vector<RunLogHeader::RobotInfo::QLearnerInfo>& qs) {
+  std::string o = ",\"qlearners\":[";
+  for (std::size_t i = 0; i < qs.size(); ++i) {
+    const auto& q = qs[i];
+    o += fmt::format("{}{{\"learner\":{},\"states\":{},\"actions\":{},\"triggers\":{},\"assemblages\":{},"
+                     "\"alpha\":{},\"epsilon\":{},\"alpha_decay\":{},\"epsilon_decay\":{},\"gamma\":{},"
+                     "\"action_timeout\":{}}}",
+                     i ? "," : "", i, q.states, q.actions, names(q.triggers), names(q.assemblages), num(q.alpha),
+                     num(q.epsilon), num(q.alpha_decay), num(q.epsilon_decay), num(q.gamma), num(q.action_timeout));
+  }
+  return o + "]";
+}
+
 }  // namespace
 
 void RunLogWriter::header(const RunLogHeader& h) {
+  ++records_;
+  if (tap_) return tap_->header(h);
   std::string o = fmt::format("{{\"type\":\"header\",\"schema\":\"{}\",\"version\":{},\"mission\":{},\"world\":{},"
                               "\"seed\":{},\"dt\":{},\"max_steps\":{},\"sensor_range\":{},\"sensor_noise\":{},"
                               "\"robot_radius\":0.25,\"robots\":[",
@@ -49,14 +71,17 @@ void RunLogWriter::header(const RunLogHeader& h) {
     o += fmt::format("{{\"index\":{},\"name\":{},\"start\":{},\"heading\":{},\"max_vel\":{},\"fsas\":[", i,
                      jsonString(r.name), pt(r.start), num(r.heading_deg), num(r.max_vel));
     for (std::size_t k = 0; k < r.fsas.size(); ++k) o += fmt::format("{}{}", k ? "," : "", jsonString(r.fsas[k]));
-    o += fmt::format("],\"states_total\":{}}}", r.states_total);
+    o += fmt::format("],\"states_total\":{}", r.states_total);
+    if (!r.qlearners.empty()) o += qLearners(r.qlearners);
+    o += "}";
   }
   o += "]}\n";
-  out_ << o;
-  ++records_;
+  *out_ << o;
 }
 
 void RunLogWriter::step(const RunLogStep& s) {
+  ++records_;
+  if (tap_) return tap_->step(s);
   std::string o = fmt::format("{{\"type\":\"step\",\"step\":{},\"t\":{},\"robot\":{},\"pose\":{{\"x\":{},\"y\":{},\"heading\":{}}},",
                               s.step, num(s.t), s.robot, num(s.x), num(s.y), num(s.heading_deg));
   o += fmt::format("\"goal\":{}", s.goal ? pt(*s.goal) : std::string("null"));
@@ -88,12 +113,22 @@ void RunLogWriter::step(const RunLogStep& s) {
                        num(s.obstacles[i].second));
     o += "]";
   }
+  if (s.has_q) {
+    o += ",\"q\":[";
+    for (std::size_t i = 0; i < s.q.size(); ++i) {
+      const auto& d = s.q[i];
+      o += fmt::format("{}{{\"learner\":{},\"state\":{},\"action\":{},\"reward\":{},\"update\":{}}}", i ? "," : "",
+                       d.learner, d.state, d.action, num(d.reward), d.update ? "true" : "false");
+    }
+    o += "]";
+  }
   o += "}\n";
-  out_ << o;
-  ++records_;
+  *out_ << o;
 }
 
 void RunLogWriter::footer(const RunSummary& r) {
+  ++records_;
+  if (tap_) return tap_->footer(r);
   std::string o = fmt::format("{{\"type\":\"footer\",\"outcome\":\"{}\",\"completed\":{},\"steps\":{},\"sim_time\":{},"
                               "\"distance\":{},\"collisions\":{},\"states_visited\":{},\"states_total\":{},\"robots\":[",
                               r.completed ? "completed" : "max_steps", r.completed ? "true" : "false", r.steps,
@@ -106,8 +141,7 @@ void RunLogWriter::footer(const RunSummary& r) {
                      b.steps, num(b.distance), b.collisions, b.states_visited, b.states_total);
   }
   o += "]}\n";
-  out_ << o;
-  ++records_;
+  *out_ << o;
 }
 
 }  // namespace mforge::sim

@@ -8,6 +8,7 @@
 #include "mforge/sim/run_log_reader.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
@@ -19,6 +20,8 @@
 #include <fmt/format.h>
 #include <simdjson.h>
 
+#include "mforge/runtime/qlearn.hpp"
+
 namespace mforge::sim {
 
 namespace od = simdjson::ondemand;
@@ -26,6 +29,11 @@ namespace od = simdjson::ondemand;
 namespace {
 
 enum class RecordType { kHeader, kStep, kFooter };
+
+// A header's "qlearners" are held to the runtime's limits (compile() checks the same).
+constexpr std::size_t kRunLogMaxQTriggers = runtime::kQMaxTriggers;
+constexpr int kRunLogMaxQActions = runtime::kQMaxActions;
+constexpr std::int64_t kRunLogMaxQEntries = runtime::kQMaxEntries;
 
 // SourceLocation holds an int: a log of more than 2^31 lines reports its last lines as INT_MAX.
 int lineNumber(std::int64_t line) {
@@ -237,6 +245,117 @@ class LineParser {
     out = negative ? -m : m;
     return true;
   }
+  // "obstacles" as the writer writes it, [[x,y,r],...] with no blanks and plain decimals, read straight
+  // from the line's bytes into `out` (appended); returns false, with `out` as it was, on anything else
+  // (blanks, exponents, numbers of more than 19 digits, a malformed element), which then takes the
+  // general path with its errors. Every byte accepted is valid JSON, so leaving the value unconsumed
+  // for simdjson to skip is safe. This is the step's hot path: an obstacle is three 16-17 digit
+  // numbers, and the generic walk costs more than the conversion.
+  bool obstacleArray(od::value& v, std::vector<std::pair<Vec2, double>>& out) const {
+    const char* p = location(v);
+    const char* end = begin_ + len_;
+    const std::size_t size = out.size();
+    if (p >= end || *p != '[') return false;
+    ++p;
+    if (p < end && *p == ']') return true;
+    for (;;) {
+      double xyr[3];
+      if (p >= end || *p != '[') break;
+      ++p;
+      int k = 0;
+      for (; k < 3; ++k) {
+        if (!plainDecimal(p, end, xyr[k])) break;
+        if (p >= end || *p != (k < 2 ? ',' : ']')) break;
+        ++p;
+      }
+      if (k < 3 || p >= end) break;
+      out.emplace_back(Vec2{xyr[0], xyr[1]}, xyr[2]);
+      if (*p == ']') return true;
+      if (*p != ',') break;
+      ++p;
+    }
+    out.resize(size);
+    return false;
+  }
+  // A JSON number without exponent, -?(0|[1-9][0-9]*)(.[0-9]+)?, with at most 19 digits, from
+  // [p, end): the correctly rounded double (as std::from_chars gives it), p moved past it.
+  static bool plainDecimal(const char*& p, const char* end, double& out) {
+    static constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                                        1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19};
+    auto digit = [end](const char* q) { return q < end && *q >= '0' && *q <= '9'; };
+    const char* q = p;
+    const bool negative = q < end && *q == '-';
+    if (negative) ++q;
+    const char* int_begin = q;
+    std::uint64_t w = 0;  // wraps on more than 19 digits, which are refused below
+    for (; digit(q); ++q) w = w * 10 + static_cast<std::uint64_t>(*q - '0');
+    const auto int_digits = q - int_begin;
+    if (int_digits == 0 || (int_digits > 1 && *int_begin == '0')) return false;
+    std::ptrdiff_t fraction = 0;
+    if (q < end && *q == '.') {
+      const char* first = ++q;
+      for (; end - q >= 8 && eightDigits(q); q += 8) w = w * 100000000 + eightDigitValue(q);
+      for (; digit(q); ++q) w = w * 10 + static_cast<std::uint64_t>(*q - '0');
+      fraction = q - first;
+      if (fraction == 0) return false;
+    }
+    if (int_digits + fraction > 19 || (q < end && (*q == 'e' || *q == 'E'))) return false;
+    double m;
+    if (fraction == 0) m = static_cast<double>(w);  // the conversion rounds to nearest
+    else if (w < (std::uint64_t{1} << 53)) m = static_cast<double>(w) / kPow10[fraction];  // Clinger: both exact
+    else m = roundedQuotient(w, static_cast<int>(fraction));
+    out = negative ? -m : m;
+    p = q;
+    return true;
+  }
+  // Whether the 8 bytes at q are all ASCII digits, and their value (SWAR: each byte's digit, then
+  // pairs, quads and the two halves combined by multiply-and-shift).
+  static bool eightDigits(const char* q) {
+    std::uint64_t v;
+    std::memcpy(&v, q, 8);
+    // A digit byte is 0x30..0x39: high nibble 3, and adding 6 does not carry into the high nibble.
+    return ((v & 0xF0F0F0F0F0F0F0F0ULL) | (((v + 0x0606060606060606ULL) & 0xF0F0F0F0F0F0F0F0ULL) >> 4)) ==
+           0x3333333333333333ULL;
+  }
+  static std::uint64_t eightDigitValue(const char* q) {
+    std::uint64_t v;
+    std::memcpy(&v, q, 8);  // little-endian: the first digit is the lowest byte
+    v -= 0x3030303030303030ULL;
+    v = (v * 10 + (v >> 8)) & 0x00FF00FF00FF00FFULL;          // 2-digit values in bytes 0, 2, 4, 6
+    v = (v * 100 + (v >> 16)) & 0x0000FFFF0000FFFFULL;        // 4-digit values in 16-bit lanes 0 and 2
+    return (v * 10000 + (v >> 32)) & 0xFFFFFFFFULL;           // the 8-digit value
+  }
+  // w / 10^k correctly rounded (round half to even), 1 <= k <= 19, by integer division: w * 2^s / 10^k
+  // is formed with s chosen so the quotient has 64 or 65 bits, then rounded to 53 bits with the
+  // remainder as sticky bit.
+  static double roundedQuotient(std::uint64_t w, int k) {
+    static constexpr std::uint64_t kPow10[] = {1ULL, 10ULL, 100ULL, 1000ULL, 10000ULL, 100000ULL, 1000000ULL,
+                                               10000000ULL, 100000000ULL, 1000000000ULL, 10000000000ULL,
+                                               100000000000ULL, 1000000000000ULL, 10000000000000ULL,
+                                               100000000000000ULL, 1000000000000000ULL, 10000000000000000ULL,
+                                               100000000000000000ULL, 1000000000000000000ULL,
+                                               10000000000000000000ULL};
+    if (w == 0) return 0.0;
+    __extension__ typedef unsigned __int128 U128;  // GCC and Clang
+    const std::uint64_t pow = kPow10[k];
+    const int lw = 64 - __builtin_clzll(w), lp = 64 - __builtin_clzll(pow);
+    const int s = 64 + lp - lw;  // w * 2^s < 2^(64 + lp) <= 2^128
+    const U128 num = static_cast<U128>(w) << s;
+    const U128 q = num / pow;
+    const bool sticky = num % pow != 0;
+    const int bits = (q >> 64) != 0 ? 65 : 64;
+    int drop = bits - 53;
+    std::uint64_t mant = static_cast<std::uint64_t>(q >> drop);
+    const U128 rest = q & ((U128{1} << drop) - 1), half = U128{1} << (drop - 1);
+    if (rest > half || (rest == half && (sticky || (mant & 1)))) {
+      if (++mant == (std::uint64_t{1} << 53)) {
+        mant >>= 1;
+        ++drop;
+      }
+    }
+    // mant < 2^53 and the exponent lies in [-116, 9]: the product with a power of two is exact.
+    return static_cast<double>(mant) * std::bit_cast<double>(static_cast<std::uint64_t>(1023 + drop - s) << 52);
+  }
   static bool startsLikeNumber(std::string_view t) {
     return !t.empty() && (t[0] == '-' || (t[0] >= '0' && t[0] <= '9'));
   }
@@ -299,6 +418,121 @@ class Required {
   std::span<const char* const> keys_;
   std::uint32_t seen_ = 0;
 };
+
+// One entry of a robot's "qlearners": sizes are checked as the runtime's compile() checks them, so
+// a table of states x actions can be allocated from it.
+void parseQLearner(LineParser& p, od::value& v, RunLogHeader::RobotInfo& r) {
+  enum { kLearner, kStates, kActions, kTriggers, kAssemblages, kAlpha, kEpsilon, kAlphaDecay, kEpsilonDecay, kGamma,
+         kTimeout };
+  static constexpr const char* kKeys[] = {"learner", "states",        "actions",       "triggers",
+                                          "assemblages", "alpha",     "epsilon",       "alpha_decay",
+                                          "epsilon_decay", "gamma",   "action_timeout"};
+  Required req{kKeys};
+  const char* at = p.location(v);
+  auto& q = r.qlearners.emplace_back();
+  auto rate = [&](od::value& x, std::string_view k) {
+    const char* xat = p.location(x);
+    double d = p.number(x, k);
+    if (d < 0.0 || d > 1.0) p.failAt(xat, fmt::format("qlearner \"{}\": {} is not in [0, 1]", k, d));
+    return d;
+  };
+  p.forEachObjectField(v, "qlearners", [&](std::string_view k, od::value& x) {
+    if (k == "learner") {
+      const char* lat = p.location(x);
+      if (p.integer(x, k) != static_cast<std::int64_t>(r.qlearners.size()) - 1) {
+        p.failAt(lat, fmt::format("qlearner \"learner\" is not its position {} in \"qlearners\"",
+                                  r.qlearners.size() - 1));
+      }
+      req.see(kLearner);
+    } else if (k == "states") {
+      q.states = p.smallInt(x, k, 1);
+      req.see(kStates);
+    } else if (k == "actions") {
+      const char* aat = p.location(x);
+      q.actions = p.smallInt(x, k, 1);
+      if (q.actions > kRunLogMaxQActions) {
+        p.failAt(aat, fmt::format("qlearner with {} actions (at most {})", q.actions, kRunLogMaxQActions));
+      }
+      req.see(kActions);
+    } else if (k == "triggers") {
+      p.forEachElement(x, k, [&](od::value& t) {
+        if (q.triggers.size() == kRunLogMaxQTriggers) {
+          p.failAt(p.location(t), fmt::format("qlearner with more than {} triggers", kRunLogMaxQTriggers));
+        }
+        p.string(t, k, q.triggers.emplace_back());
+      });
+      req.see(kTriggers);
+    } else if (k == "assemblages") {
+      p.forEachElement(x, k, [&](od::value& a) {
+        if (q.assemblages.size() == kRunLogMaxQActions) {
+          p.failAt(p.location(a), fmt::format("qlearner with more than {} assemblages", kRunLogMaxQActions));
+        }
+        p.string(a, k, q.assemblages.emplace_back());
+      });
+      req.see(kAssemblages);
+    } else if (k == "alpha") {
+      q.alpha = rate(x, k);
+      req.see(kAlpha);
+    } else if (k == "epsilon") {
+      q.epsilon = rate(x, k);
+      req.see(kEpsilon);
+    } else if (k == "alpha_decay") {
+      q.alpha_decay = rate(x, k);
+      req.see(kAlphaDecay);
+    } else if (k == "epsilon_decay") {
+      q.epsilon_decay = rate(x, k);
+      req.see(kEpsilonDecay);
+    } else if (k == "gamma") {
+      q.gamma = rate(x, k);
+      req.see(kGamma);
+    } else if (k == "action_timeout") {
+      q.action_timeout = p.number(x, k);
+      req.see(kTimeout);
+    }
+  });
+  req.check(p, "a qlearner of the header");
+  // states = actions * 2^triggers, as the runtime sizes the table.
+  if (static_cast<std::size_t>(q.actions) != q.assemblages.size() ||
+      static_cast<std::int64_t>(q.states) != (static_cast<std::int64_t>(q.actions) << q.triggers.size()) ||
+      static_cast<std::int64_t>(q.states) * q.actions > kRunLogMaxQEntries) {
+    p.failAt(at, fmt::format("qlearner {}: {} states x {} actions does not fit {} assemblage(s) and {} trigger(s) "
+                             "(states = actions * 2^triggers, states * actions <= {})",
+                             r.qlearners.size() - 1, q.states, q.actions, q.assemblages.size(), q.triggers.size(),
+                             kRunLogMaxQEntries));
+  }
+}
+
+// The step's "q": its decisions, checked against the robot's learners once the robot is known.
+void parseQ(LineParser& p, od::value& v, RunLogStep& s) {
+  p.forEachElement(v, "q", [&](od::value& dv) {
+    RunLogStep::QDecision& d = s.q.emplace_back();
+    int seen = 0;
+    p.forEachObjectField(dv, "q", [&](std::string_view k, od::value& x) {
+      if (k == "learner") { d.learner = p.smallInt(x, k, 0); seen |= 1; }
+      else if (k == "state") { d.state = p.smallInt(x, k, 0); seen |= 2; }
+      else if (k == "action") { d.action = p.smallInt(x, k, 0); seen |= 4; }
+      else if (k == "reward") { d.reward = p.number(x, k); seen |= 8; }
+      else if (k == "update") { d.update = p.boolean(x, k); seen |= 16; }
+    });
+    if (seen != 31) p.failAt(p.location(dv), "a \"q\" decision needs learner, state, action, reward and update");
+  });
+  s.has_q = true;
+}
+
+void checkQ(LineParser& p, const char* at, const RunLogStep& s, const RunLogHeader& h) {
+  const auto& learners = h.robots[static_cast<std::size_t>(s.robot)].qlearners;
+  for (const RunLogStep::QDecision& d : s.q) {
+    if (d.learner >= static_cast<int>(learners.size())) {
+      p.failAt(at, fmt::format("\"q\": learner {} is not a QLEARN coordinator of robot {} (the header lists {})",
+                               d.learner, s.robot, learners.size()));
+    }
+    const auto& l = learners[static_cast<std::size_t>(d.learner)];
+    if (d.state >= l.states || d.action >= l.actions) {
+      p.failAt(at, fmt::format("\"q\": state {} / action {} out of range for learner {} ({} states, {} actions)",
+                               d.state, d.action, d.learner, l.states, l.actions));
+    }
+  }
+}
 
 void parseHeader(LineParser& p, RunLogHeader& h) {
   enum { kSchema, kVersion, kMission, kWorld, kSeed, kDt, kMaxSteps, kRange, kNoise, kRobots };
@@ -368,6 +602,8 @@ void parseHeader(LineParser& p, RunLogHeader& h) {
             p.forEachElement(x, k, [&](od::value& f) { p.string(f, k, r.fsas.emplace_back()); });
           } else if (k == "states_total") {
             r.states_total = p.smallInt(x, k, 0);
+          } else if (k == "qlearners") {
+            p.forEachElement(x, k, [&](od::value& qv) { parseQLearner(p, qv, r); });
           }
         });
       });
@@ -377,7 +613,8 @@ void parseHeader(LineParser& p, RunLogHeader& h) {
   req.check(p, "the header");
 }
 
-void parseStep(LineParser& p, RunLogStep& s, int num_robots) {
+void parseStep(LineParser& p, RunLogStep& s, const RunLogHeader& h, bool full) {
+  const int num_robots = static_cast<int>(h.robots.size());
   enum {
     kStep, kT, kRobot, kPose, kGoal, kFsa, kTransitions, kCmd, kSafeStop, kHalted, kCollisions, kInCollision,
     kEvents, kCarrying, kNumObstacles, kNumObjects
@@ -388,10 +625,20 @@ void parseStep(LineParser& p, RunLogStep& s, int num_robots) {
                                           "events",      "carrying", "num_obstacles", "num_objects"};
   Required req{kKeys};
   s.obstacles.clear();
+  s.q.clear();
+  s.has_q = false;
+  const char* q_at = nullptr;
   p.fields([&](std::string_view key, od::value& v) {
+    if (!full && key.size() > 1 && key != "step" && key != "robot") {
+      // RunLogFields::kQLearning: the other keys must be there, their values are skipped unread.
+      for (int bit = kPose; bit <= kNumObjects; ++bit)
+        if (key == kKeys[bit]) return req.see(bit);
+      return;
+    }
     switch (key.size()) {
       case 1:
         if (key == "t") { s.t = p.number(v, key); req.see(kT); }
+        else if (key == "q") { q_at = p.location(v); parseQ(p, v, s); }
         return;
       case 3:
         if (key == "fsa") {
@@ -482,6 +729,7 @@ void parseStep(LineParser& p, RunLogStep& s, int num_robots) {
           else s.safe_stop_reason.clear();
           req.see(kSafeStop);
         } else if (key == "obstacles") {
+          if (p.obstacleArray(v, s.obstacles)) return;
           p.forEachElement(v, key, [&](od::value& o) {
             double xyr[3];
             p.numbers(o, key, xyr, 3);
@@ -526,6 +774,7 @@ void parseStep(LineParser& p, RunLogStep& s, int num_robots) {
     }
   });
   req.check(p, "a step");
+  if (q_at) checkQ(p, q_at, s, h);
 }
 
 void parseFooter(LineParser& p, RunLogFooter& f) {
@@ -673,7 +922,7 @@ struct RunLogReader::Impl {
         break;
       case RecordType::kStep:
         if (line_no == 1) line.failAt(ptr, "the first record must be the header");
-        parseStep(line, step, static_cast<int>(header.robots.size()));
+        parseStep(line, step, header, options.fields == RunLogFields::kAll);
         break;
       case RecordType::kFooter:
         if (line_no == 1) line.failAt(ptr, "the first record must be the header");

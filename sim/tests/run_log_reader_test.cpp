@@ -688,5 +688,203 @@ TEST(RunLogReader, LargeLogIsStreamedInBoundedMemory) {
   std::remove(path.c_str());
 }
 
+// ----- QLEARN decisions ("qlearners" in the header, "q" in steps) -----
+
+// sampleHeader() whose first robot has two QLEARN coordinators (2 actions x 2 triggers, 3 x 0).
+RunLogHeader qHeader() {
+  RunLogHeader h = sampleHeader();
+  RunLogHeader::RobotInfo::QLearnerInfo a;
+  a.states = 8;
+  a.actions = 2;
+  a.triggers = {"AtGoal", "Detect \"x\""};
+  a.assemblages = {"GoTo", "Wander"};
+  a.alpha = 0.2;
+  a.epsilon = 0.3;
+  a.alpha_decay = 0.5;
+  a.epsilon_decay = 0.9;
+  a.gamma = 0.8;
+  a.action_timeout = 20;
+  RunLogHeader::RobotInfo::QLearnerInfo b = a;
+  b.states = 3;
+  b.actions = 3;
+  b.triggers.clear();
+  b.assemblages = {"A", "B", "C"};
+  b.action_timeout = 300;
+  h.robots[0].qlearners = {a, b};
+  return h;
+}
+
+// Random decisions of robot 0's learners (robot 1 has none: no "q" key).
+RunLogStep qStep(std::mt19937_64& rng, std::int64_t step, int robot) {
+  RunLogStep s = randomStep(rng, step, robot);
+  if (robot != 0) return s;
+  s.has_q = true;
+  const int n = static_cast<int>(rng() % 3);
+  for (int k = 0; k < n; ++k) {
+    const int learner = static_cast<int>(rng() % 2);
+    const int states = learner == 0 ? 8 : 3, actions = learner == 0 ? 2 : 3;
+    s.q.push_back({learner, static_cast<int>(rng() % states), static_cast<int>(rng() % actions),
+                   (rng() % 4 == 0) ? 10.0 : -0.125 * static_cast<double>(rng() % 9), rng() % 5 != 0});
+  }
+  return s;
+}
+
+void expectQEq(const RunLogStep& a, const RunLogStep& b) {
+  EXPECT_EQ(a.has_q, b.has_q);
+  ASSERT_EQ(a.q.size(), b.q.size());
+  for (std::size_t k = 0; k < a.q.size(); ++k) {
+    EXPECT_EQ(a.q[k].learner, b.q[k].learner);
+    EXPECT_EQ(a.q[k].state, b.q[k].state);
+    EXPECT_EQ(a.q[k].action, b.q[k].action);
+    EXPECT_EQ(a.q[k].reward, b.q[k].reward);
+    EXPECT_EQ(a.q[k].update, b.q[k].update);
+  }
+}
+
+TEST(RunLogReaderQ, DecisionsAndLearnersReadBackInBothFieldModes) {
+  const std::string path = tempPath("q_roundtrip.jsonl");
+  std::vector<RunLogStep> written;
+  {
+    std::ofstream out(path, std::ios::binary);
+    RunLogWriter w(out);
+    w.header(qHeader());
+    std::mt19937_64 rng(7);
+    for (int c = 0; c < 400; ++c)
+      for (int r = 0; r < 2; ++r) {
+        written.push_back(qStep(rng, c, r));
+        w.step(written.back());
+      }
+    w.footer(sampleSummary(400));
+  }
+  for (RunLogFields fields : {RunLogFields::kAll, RunLogFields::kQLearning}) {
+    RunLogReaderOptions opt;
+    opt.fields = fields;
+    auto reader = RunLogReader::open(path, opt);
+    ASSERT_TRUE(reader.ok()) << reader.error().str();
+    const RunLogHeader expected = qHeader();
+    expectHeaderEq(expected, reader->header());
+    const auto& got = reader->header().robots;
+    ASSERT_EQ(got[0].qlearners.size(), 2u);
+    EXPECT_TRUE(got[1].qlearners.empty());
+    for (std::size_t i = 0; i < 2; ++i) {
+      const auto& e = expected.robots[0].qlearners[i];
+      const auto& g = got[0].qlearners[i];
+      EXPECT_EQ(g.states, e.states);
+      EXPECT_EQ(g.actions, e.actions);
+      EXPECT_EQ(g.triggers, e.triggers);
+      EXPECT_EQ(g.assemblages, e.assemblages);
+      EXPECT_EQ(g.alpha, e.alpha);
+      EXPECT_EQ(g.epsilon, e.epsilon);
+      EXPECT_EQ(g.alpha_decay, e.alpha_decay);
+      EXPECT_EQ(g.epsilon_decay, e.epsilon_decay);
+      EXPECT_EQ(g.gamma, e.gamma);
+      EXPECT_EQ(g.action_timeout, e.action_timeout);
+    }
+    RunLogStep step;
+    std::size_t n = 0;
+    for (;;) {
+      auto more = reader->next(step);
+      ASSERT_TRUE(more.ok()) << more.error().str();
+      if (!*more) break;
+      ASSERT_LT(n, written.size());
+      EXPECT_EQ(step.step, written[n].step);
+      EXPECT_EQ(step.t, written[n].t);
+      EXPECT_EQ(step.robot, written[n].robot);
+      expectQEq(written[n], step);
+      if (fields == RunLogFields::kAll) expectStepEq(written[n], step, false);
+      ++n;
+    }
+    EXPECT_EQ(n, written.size());
+  }
+  std::remove(path.c_str());
+}
+
+TEST(RunLogReaderQ, LogsWithoutDecisionsReadAsBefore) {
+  // The version-1 log of before "q" existed: no "qlearners", no "q"; has_q stays false.
+  ValidLines v = validLines();
+  const std::string path = tempPath("q_old.jsonl");
+  writeText(path, v.header + "\n" + v.step + "\n" + v.footer + "\n");
+  auto reader = RunLogReader::open(path);
+  ASSERT_TRUE(reader.ok()) << reader.error().str();
+  for (const auto& r : reader->header().robots) EXPECT_TRUE(r.qlearners.empty());
+  RunLogStep s;
+  s.has_q = true;
+  s.q.push_back({});
+  auto more = reader->next(s);
+  ASSERT_TRUE(more.ok() && *more);
+  EXPECT_FALSE(s.has_q);
+  EXPECT_TRUE(s.q.empty());
+  std::remove(path.c_str());
+}
+
+TEST(RunLogReaderQ, BadDecisionsAndLearnersAreRejected) {
+  std::ostringstream hs, ss, fs;
+  RunLogWriter wh(hs), ws(ss), wf(fs);
+  wh.header(qHeader());
+  std::mt19937_64 rng(3);
+  RunLogStep step = randomStep(rng, 0, 0);
+  step.has_q = true;
+  step.q = {{0, 5, 1, 10.0, true}};
+  ws.step(step);
+  wf.footer(sampleSummary(1));
+  auto chop = [](std::string x) {
+    x.pop_back();
+    return x;
+  };
+  const std::string h = chop(hs.str()), st = chop(ss.str()), f = chop(fs.str());
+  auto log = [&](const std::string& header, const std::string& s) { return header + "\n" + s + "\n" + f + "\n"; };
+  {  // the valid pair reads
+    Rejected ok = readToFailure(log(h, st) + st + "\n", "q_valid.jsonl");
+    EXPECT_EQ(ok.steps_read, 1);
+    EXPECT_NE(ok.error.message.find("after the footer"), std::string::npos) << ok.error.str();
+  }
+  std::string bad = replaced(st, "\"learner\":0", "\"learner\":2");
+  expectRejected(log(h, bad), "q_learner.jsonl", 2, colOf(bad, "\"q\":[") + 4, "learner 2 is not a QLEARN coordinator");
+  bad = replaced(st, "\"state\":5", "\"state\":8");
+  expectRejected(log(h, bad), "q_state.jsonl", 2, colOf(bad, "\"q\":[") + 4, "out of range");
+  bad = replaced(st, ",\"update\":true", "");
+  expectRejected(log(h, bad), "q_update.jsonl", 2, colOf(bad, "\"q\":[") + 5, "needs learner, state, action");
+  bad = replaced(st, "\"reward\":10", "\"reward\":\"ten\"");
+  expectRejected(log(h, bad), "q_reward.jsonl", 2, colOf(bad, "\"ten\""), "\"reward\": expected a number");
+  // Robot 1 has no learner: a decision of it is an error.
+  bad = replaced(st, "\"robot\":0", "\"robot\":1");
+  expectRejected(log(h, bad), "q_robot.jsonl", 2, colOf(bad, "\"q\":[") + 4, "the header lists 0");
+  // Header: sizes that do not fit actions * 2^triggers, rates outside [0, 1], a missing key.
+  bad = replaced(h, "\"states\":8", "\"states\":9");
+  expectRejected(log(bad, st), "q_size.jsonl", 1, colOf(bad, "{\"learner\":0"), "states = actions * 2^triggers");
+  bad = replaced(h, "\"alpha\":0.2", "\"alpha\":1.5");
+  expectRejected(log(bad, st), "q_alpha.jsonl", 1, colOf(bad, "1.5"), "not in [0, 1]");
+  bad = replaced(h, ",\"action_timeout\":20}", ",\"x\":1}");
+  expectRejected(log(bad, st), "q_timeout.jsonl", 1, 1, "without \"action_timeout\"");
+}
+
+TEST(RunLogReaderQ, TheQLearningFieldSetStillChecksEveryLine) {
+  // kQLearning skips the values of the keys it does not extract, but not the checks that the keys are
+  // there and that the line is one well-formed JSON object.
+  ValidLines v = validLines();
+  RunLogReaderOptions q;
+  q.fields = RunLogFields::kQLearning;
+  auto log = [&](const std::string& step) { return v.header + "\n" + step + "\n" + v.footer + "\n"; };
+  Rejected r = readToFailure(log(replaced(v.step, "\"halted\":false,", "")), "qf_nohalted.jsonl", q);
+  EXPECT_EQ(r.error.where.line, 2);
+  EXPECT_NE(r.error.message.find("without \"halted\""), std::string::npos) << r.error.str();
+  r = readToFailure(log(replaced(v.step, "\"cmd\":[", "\"cmd\":[[")), "qf_unbalanced.jsonl", q);
+  EXPECT_EQ(r.error.where.line, 2);
+  EXPECT_EQ(r.error.code, ErrorCode::kBadInput) << r.error.str();
+  r = readToFailure(log(replaced(v.step, "\"robot\":1", "\"robot\":5")), "qf_robot.jsonl", q);
+  EXPECT_NE(r.error.message.find("not a robot of the header"), std::string::npos) << r.error.str();
+  // A skipped value of the wrong type is not looked at (that is the point of the field set).
+  const std::string path = tempPath("qf_skipped.jsonl");
+  writeText(path, log(replaced(v.step, "\"halted\":false", "\"halted\":\"no\"")));
+  auto reader = RunLogReader::open(path, q);
+  ASSERT_TRUE(reader.ok());
+  RunLogStep s;
+  auto more = reader->next(s);
+  ASSERT_TRUE(more.ok()) << more.error().str();
+  EXPECT_TRUE(*more);
+  EXPECT_EQ(s.robot, 1);
+  std::remove(path.c_str());
+}
+
 }  // namespace
 }  // namespace mforge::sim

@@ -117,6 +117,34 @@ TEST(RunMission, GoToCompletesWithLog) {
   EXPECT_EQ(text.str(), again.str());
 }
 
+// A goal outside the MISSION-AREA: the robot is held at the area's inset edge (x = W - 0.5), as
+// MissionLab's console holds it, and its distance counts only the displacement it made. Without an
+// area it drives on to the goal.
+TEST(RunMission, MissionAreaConfinesTheRobot) {
+  World w;
+  w.has_area = true;
+  w.width = 10;
+  w.height = 10;
+  RunOptions o;
+  o.start = Vec2{5, 5};
+  o.max_steps = 60;
+  auto r = runMission(goTo(30, 5), w, o);
+  ASSERT_TRUE(r.ok()) << r.error().str();
+  EXPECT_FALSE(r->completed);
+  for (const Vec2& p : r->robots[0].trajectory.points) {
+    EXPECT_GE(p.x, 0.5);
+    EXPECT_LE(p.x, 9.5);
+  }
+  EXPECT_DOUBLE_EQ(r->robots[0].trajectory.points.back().x, 9.5);
+  EXPECT_NEAR(r->robots[0].distance, 4.5, 1e-9);
+
+  w.has_area = false;
+  auto free = runMission(goTo(30, 5), w, o);
+  ASSERT_TRUE(free.ok());
+  EXPECT_TRUE(free->completed);
+  EXPECT_GT(free->robots[0].trajectory.points.back().x, 29.0);
+}
+
 TEST(RunMission, NoRobotIsBadInput) {
   rt::Mission m;
   auto r = runMission(m, World{}, RunOptions{});

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "../../../tests/cli_support.hpp"
+#include "../../../tests/test_missions.hpp"
 
 namespace mforge::testing {
 namespace {
@@ -76,6 +77,109 @@ TEST(RltrainCli, SpentBudgetExitsOne) {
   CommandResult r = runMforge("rltrain vi --max-iterations 2 " + kData + "chain.mdp", true);
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("did not converge"), std::string::npos) << r.out;
+}
+
+// ---- rltrain q ----
+
+void spitText(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+// The shared QLEARN mission and a world that starts the robot away from both goals.
+struct QFiles {
+  std::string cdl = tmp("q.cdl"), ovl = tmp("q.ovl");
+  QFiles() {
+    spitText(cdl, kQlearnMission);
+    spitText(ovl, "MISSION-AREA 30 20\nCONTROL MEASURES:\nPP StartPlace 4 10 0.2\n");
+  }
+  std::string run(const std::string& extra) const { return "run " + cdl + " --world " + ovl + " " + extra; }
+};
+
+TEST(RltrainCliQ, OfflineTrainingWritesATableThatRunAndEmitLoad) {
+  QFiles f;
+  const std::string l1 = tmp("q1.jsonl"), l2 = tmp("q2.jsonl"), q = tmp("q.json"), q2 = tmp("q_again.json");
+  ASSERT_EQ(runMforge(f.run("--max-steps 300 --seed 1 --log " + l1)).code, 0);
+  ASSERT_EQ(runMforge(f.run("--max-steps 300 --seed 2 --log " + l2)).code, 0);
+  CommandResult r = runMforge("rltrain q " + l1 + " " + l2 + " -o " + q + " --sweeps 20 --seed 3 --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["mode"], "offline");
+  EXPECT_EQ(j["logs"], 2);
+  EXPECT_EQ(j["records"], 600);
+  EXPECT_EQ(j["sweeps"], 20);
+  EXPECT_GT(j["transitions"].get<int>(), 10);
+  EXPECT_EQ(j["transitions"].get<int>() + 2, j["decisions"].get<int>());  // one scope per log
+  EXPECT_EQ(j["sweep_delta"].size(), 20u);
+  EXPECT_LE(j["max_delta_last_sweep"].get<double>(), j["sweep_delta"][0].get<double>());
+  auto t = nlohmann::json::parse(readText(q));
+  EXPECT_EQ(t["format"], "mforge-qtable");
+  EXPECT_EQ(t["tables"][0]["runs"], 2);
+  // Deterministic: the same logs and seed give the same bytes; the text form says what it wrote.
+  CommandResult again = runMforge("rltrain q " + l1 + " " + l2 + " -o " + q2 + " --sweeps 20 --seed 3");
+  ASSERT_EQ(again.code, 0);
+  EXPECT_NE(again.out.find("wrote        " + q2), std::string::npos) << again.out;
+  EXPECT_EQ(readText(q), readText(q2));
+  // mforge run continues from it (and rewrites it with runs + 1); runtime emit embeds it.
+  CommandResult run = runMforge(f.run("--max-steps 50 --seed 4 --qtable " + q2), true);
+  ASSERT_EQ(run.code, 0) << run.out;
+  EXPECT_EQ(nlohmann::json::parse(readText(q2))["tables"][0]["runs"], 3);
+  CommandResult emit = runMforge("runtime emit " + f.cdl + " --qtable " + q + " -o " + tmp("emit_q"), true);
+  EXPECT_EQ(emit.code, 0) << emit.out;
+  for (const auto& p : {l1, l2, q, q2}) std::remove(p.c_str());
+}
+
+TEST(RltrainCliQ, OnlineEpisodesEqualRepeatedRunsWithAQTable) {
+  QFiles f;
+  const std::string online = tmp("online.json"), repeated = tmp("repeated.json");
+  std::remove(repeated.c_str());
+  CommandResult r = runMforge("rltrain q --online --mission " + f.cdl + " --world " + f.ovl +
+                              " --episodes 4 --max-steps 150 --seed 7 -o " + online + " --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["mode"], "online");
+  ASSERT_EQ(j["curve"].size(), 4u);
+  EXPECT_EQ(j["curve"][3]["seed"], 10);
+  for (int i = 0; i < 4; ++i)
+    ASSERT_EQ(runMforge(f.run("--max-steps 150 --seed " + std::to_string(7 + i) + " --qtable " + repeated)).code, 0);
+  EXPECT_EQ(readText(online), readText(repeated));
+  CommandResult text = runMforge("rltrain q --online --mission " + f.cdl + " --world " + f.ovl +
+                                 " --episodes 2 --max-steps 50 -o " + online);
+  ASSERT_EQ(text.code, 0);
+  EXPECT_NE(text.out.find("episode  completed    steps  decisions      reward"), std::string::npos) << text.out;
+  std::remove(online.c_str());
+  std::remove(repeated.c_str());
+}
+
+TEST(RltrainCliQ, BadLogsExitThreeWithLineAndColumn) {
+  QFiles f;
+  const std::string log = tmp("bad_q.jsonl"), out = tmp("bad_q.json");
+  ASSERT_EQ(runMforge(f.run("--max-steps 20 --log " + log)).code, 0);
+  std::string text = readText(log);
+  // A malformed second line.
+  std::string broken = text;
+  broken.replace(broken.find("\"step\":0"), 8, "\"step\":x");
+  spitText(log, broken);
+  CommandResult r = runMforge("rltrain q " + log + " -o " + out, true);
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.out.find(log + ":2:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("error:"), std::string::npos) << r.out;
+  // A log without QLEARN decisions.
+  std::string noq = text;
+  const std::size_t at = noq.find(",\"qlearners\":");
+  noq.erase(at, noq.find("]}]}", at) + 1 - at);
+  spitText(log, noq);
+  r = runMforge("rltrain q " + log + " -o " + out, true);
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.out.find(log + ":1:1: error: the log's header lists no QLEARN coordinator"), std::string::npos) << r.out;
+  EXPECT_EQ(runMforge("rltrain q " + tmp("missing.jsonl") + " -o " + out).code, 3);
+  // Usage: no log, no -o, online without a world.
+  EXPECT_EQ(runMforge("rltrain q -o " + out).code, 2);
+  EXPECT_EQ(runMforge("rltrain q " + log).code, 2);
+  EXPECT_EQ(runMforge("rltrain q --online --mission " + f.cdl + " -o " + out).code, 2);
+  EXPECT_EQ(runMforge("rltrain q " + log + " --alpha 0 -o " + out).code, 2);
+  EXPECT_FALSE(std::ifstream(out).good());
+  std::remove(log.c_str());
 }
 
 }  // namespace

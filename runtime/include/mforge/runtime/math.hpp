@@ -37,6 +37,7 @@ inline bool isFinite(Vec2 v) { return isFinite(v.x) && isFinite(v.y); }
 
 // Plain Euclidean length (IEEE sqrt).
 inline double norm(Vec2 v) { return std::sqrt(v.x * v.x + v.y * v.y); }
+inline double dot(Vec2 a, Vec2 b) { return a.x * b.x + a.y * b.y; }
 
 // MissionLab's 2-D length helper: 0 whenever the squared length is below EPS_ZERO (|v| < ~0.0032).
 inline double mlLength(Vec2 v) {

@@ -183,6 +183,72 @@ inline Vec2 noise(NoiseState& st, int persistence, double robot_heading_deg, Pcg
   return rotateDeg(st.world_dir, -robot_heading_deg);
 }
 
+// INTERCEPT (mforge's own, the seed's "rolling ambush"; not a MissionLab primitive): head for the point
+// where the robot, at `speed` m/s, can meet the target. The target's world velocity is estimated from
+// its successive perceptions (the difference of its world centres over the frames' object times, while
+// the closest wanted object keeps its id). With d = the target's offset from the robot and v its
+// velocity, the lead time τ is the smallest τ > 0 with |d + v·τ| = speed·τ; without one (a faster
+// target moving away) τ = |d| / speed. τ is clipped to [0, max_lead]; until a velocity is known
+// (first perception, new id) τ = 0, which is MOVE_TO toward the target's centre.
+struct InterceptState {
+  bool has_last = false;
+  int id = -1;
+  Vec2 last;                 // world centre at last_time
+  double last_time = 0.0;
+  bool has_velocity = false;
+  Vec2 velocity;             // world m/s
+  void reset() { *this = InterceptState(); }
+};
+
+// Updates the velocity estimate with a perception of object `id` at world centre `centre`, time `t`.
+inline void interceptObserve(InterceptState& st, int id, Vec2 centre, double t) {
+  if (st.has_last && st.id == id && t > st.last_time) {
+    st.velocity = (centre - st.last) * (1.0 / (t - st.last_time));
+    st.has_velocity = isFinite(st.velocity);  // a vanishing time step could overflow
+    if (!st.has_velocity) st.velocity = Vec2();
+  } else if (!st.has_last || st.id != id) {
+    st.has_velocity = false;
+    st.velocity = Vec2();
+  }
+  st.has_last = true;
+  st.id = id;
+  st.last = centre;
+  st.last_time = t;
+}
+
+// The lead time for offset d, target velocity v, robot speed s (> 0), clipped to [0, max_lead].
+inline double interceptLeadTime(Vec2 d, Vec2 v, double s, double max_lead) {
+  // (v·v − s²) τ² + 2 (d·v) τ + d·d = 0
+  double a = dot(v, v) - s * s, b = 2.0 * dot(d, v), c = dot(d, d);
+  double tau = -1.0;
+  if (a > -1e-12 && a < 1e-12) {
+    if (b < 0.0) tau = -c / b;
+  } else {
+    double disc = b * b - 4.0 * a * c;
+    if (disc >= 0.0) {
+      double r = std::sqrt(disc);
+      double t1 = (-b - r) / (2.0 * a), t2 = (-b + r) / (2.0 * a);
+      double lo = t1 < t2 ? t1 : t2, hi = t1 < t2 ? t2 : t1;
+      tau = lo > 0.0 ? lo : hi;
+    }
+  }
+  if (!(tau > 0.0)) tau = std::sqrt(c) / s;
+  if (tau > max_lead) tau = max_lead;
+  return tau < 0.0 ? 0.0 : tau;
+}
+
+// The egocentric unit vector toward the aim point, 0 when there is no target. `target_ego` is the
+// target's egocentric centre; the robot is at `pos` with `heading_deg`; time `t`.
+inline Vec2 intercept(InterceptState& st, bool have_target, int id, Vec2 target_ego, Vec2 pos, double heading_deg,
+                      double t, double speed, double max_lead) {
+  if (!have_target) return Vec2();
+  Vec2 d = rotateDeg(target_ego, heading_deg);  // world offset
+  interceptObserve(st, id, pos + d, t);
+  if (!st.has_velocity || !(speed > 0.0)) return moveTo(true, target_ego);
+  double tau = interceptLeadTime(d, st.velocity, speed, max_lead);
+  return moveTo(true, rotateDeg(d + st.velocity * tau, -heading_deg));
+}
+
 // AVOID_PAST: the robot-global visit grid (cells of 1/scale m), shared by every AVOID_PAST node.
 // The caller owns the storage (size*size counters), allocated once at initialisation.
 struct PastGrid {

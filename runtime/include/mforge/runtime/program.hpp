@@ -26,6 +26,7 @@ enum class SchemaKind : std::uint8_t {
   kMoveAhead,        // MOVE_AHEAD(a=heading)
   kAvoidPast,        // AVOID_PAST(persistence=h, mark=m) on the robot-global grid
   kBiasVector,       // HeadRelUnitV(goal, a=XComp, b=YComp): unit vector at atan2(b, a) from the goal direction
+  kIntercept,        // INTERCEPT(closest of C within range, a=max lead time s): toward where it can be met
 };
 
 // GoTo_LM's DATABASE_DOUBLE / DATABASE_INT inputs: the node's weight (and sphere or persistence) come
@@ -61,6 +62,7 @@ struct SchemaNode {
   // state
   bool fresh = true;
   prim::NoiseState noise;
+  prim::InterceptState intercept;  // kIntercept: the target's velocity estimate
   // GoTo_LM: which learning-momentum value replaces the CDL's (once the LM routine has run).
   LmBinding lm = LmBinding::kNone;
   // GoTo_CBR: which CBR output replaces the CDL's.

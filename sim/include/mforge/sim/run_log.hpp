@@ -1,6 +1,7 @@
 // The run log of `mforge run` (docs/formats/runlog.md): JSON Lines, schema "mforge-runlog" version 1.
 // One header record, one "step" record per robot per cycle, one footer record. Written as it goes to
 // a std::ostream; numbers use the shortest round-trip form, so the same run gives the same bytes.
+// A RunLogTap receives the same records as structs instead (no text), for in-process consumers.
 #pragma once
 
 #include <cstdint>
@@ -33,6 +34,16 @@ struct RunLogHeader {
     double max_vel = 0.0;
     std::vector<std::string> fsas;   // FSA names, program order
     int states_total = 0;
+    // The robot's QLEARN coordinators in compile order ("qlearners"; written only when it has some):
+    // what `rltrain q` needs to rebuild their tables. alpha and epsilon are the rates of this run.
+    struct QLearnerInfo {
+      int states = 0, actions = 0;
+      std::vector<std::string> triggers;     // bit i of the state's bitmask
+      std::vector<std::string> assemblages;  // actions, society order
+      double alpha = 0.0, epsilon = 0.0, alpha_decay = 1.0, epsilon_decay = 1.0, gamma = 0.8;
+      double action_timeout = 0.0;           // cycles
+    };
+    std::vector<QLearnerInfo> qlearners;
   };
   std::vector<RobotInfo> robots;
 };
@@ -64,12 +75,38 @@ struct RunLogStep {
   int num_objects = 0;
   std::vector<std::pair<Vec2, double>> obstacles;  // egocentric centre and radius (only with log_obstacles)
   int carrying = -1;                            // object id carried, -1 when none
+  // QLEARN decisions of this cycle ("q"; the key is written only for robots with QLEARN coordinators,
+  // has_q says whether the record had it). A decision in state `state` chose `action`, which the
+  // reinforcers rewarded with `reward` (R(state, action)); `update` says it also completed the learner's
+  // previous decision with Watkins' update (false on the first decision after the coordinator gained
+  // scope), so (previous state, previous action, previous reward, state) is a transition the runtime
+  // learned from.
+  struct QDecision {
+    int learner = 0;
+    int state = 0;
+    int action = 0;
+    double reward = 0.0;
+    bool update = false;
+  };
+  bool has_q = false;
+  std::vector<QDecision> q;
+};
+
+// Receives a run's log as records instead of text (RunLogWriter's tap form).
+class RunLogTap {
+ public:
+  virtual ~RunLogTap() = default;
+  virtual void header(const RunLogHeader&) {}
+  virtual void step(const RunLogStep&) {}
+  virtual void footer(const RunSummary&) {}
 };
 
 class RunLogWriter {
  public:
   explicit RunLogWriter(std::ostream& out, bool log_obstacles = false)
-      : out_(out), log_obstacles_(log_obstacles) {}
+      : out_(&out), log_obstacles_(log_obstacles) {}
+  // Hands every record to `tap` and writes no text.
+  explicit RunLogWriter(RunLogTap& tap, bool log_obstacles = false) : tap_(&tap), log_obstacles_(log_obstacles) {}
   bool logObstacles() const { return log_obstacles_; }
   void header(const RunLogHeader& h);
   void step(const RunLogStep& s);
@@ -77,7 +114,8 @@ class RunLogWriter {
   std::uint64_t records() const { return records_; }
 
  private:
-  std::ostream& out_;
+  std::ostream* out_ = nullptr;
+  RunLogTap* tap_ = nullptr;
   bool log_obstacles_;
   std::uint64_t records_ = 0;
 };

@@ -45,11 +45,18 @@ struct RunLogFooter {
   std::vector<RobotRec> robots;
 };
 
+// Which step fields the reader extracts. kQLearning (for `rltrain q`) reads "step", "t", "robot" and
+// "q" and only checks that the other keys version 1 always writes are present, skipping their values
+// unread (they are still well-formed JSON: simdjson checks the line's structure); the RunLogStep's
+// other members keep the values of the last step that set them.
+enum class RunLogFields { kAll, kQLearning };
+
 struct RunLogReaderOptions {
   // Bytes of the read buffer; also bounds the longest line. At least 4 KiB.
   std::size_t buffer_bytes = std::size_t{1} << 20;
   // A log that ends without a footer (a run that was killed) is an error unless this is false.
   bool require_footer = true;
+  RunLogFields fields = RunLogFields::kAll;
 };
 
 class RunLogReader {

@@ -1,0 +1,150 @@
+// rltrain_q_bench: throughput of `mforge rltrain q` (docs/benchmarks/rltrain.md; issue 5 must-show 5).
+//
+//   rltrain_q_bench [--records 1000000] [--sweeps 10] [--path FILE] [--reuse] [--keep]
+//
+// Writes a real run log: sim::runMission runs the shared QLEARN mission (tests/test_missions.hpp:
+// two AtGoal triggers, two GoTo assemblages, ActionTimeout 20) for --records cycles in a 30 x 20 m
+// area, logging every cycle with its "q" decisions, exactly as `mforge run --log` does. Then it
+// streams the log three times and reports CPU and wall time per pass and records per CPU second (the
+// per-core rate; the process is single-threaded):
+//   read      RunLogReader::next with every field (the generic reader);
+//   read-q    RunLogReader::next with RunLogFields::kQLearning (what rltrain q reads);
+//   train     rltrain::trainQOffline: read-q + the replay buffer + --sweeps Watkins sweeps.
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <CLI/CLI.hpp>
+
+#include "../tests/test_missions.hpp"
+#include "mforge/cdlgen/frontend.hpp"
+#include "mforge/rltrain/qlearn.hpp"
+#include "mforge/sim/run.hpp"
+#include "mforge/sim/run_log.hpp"
+#include "mforge/sim/run_log_reader.hpp"
+#include "mforge/sim/world.hpp"
+
+namespace {
+
+using namespace mforge;
+
+struct Options {
+  long records = 1'000'000;
+  int sweeps = 10;
+  std::string path = "/tmp/mforge_rltrain_q_bench.jsonl";
+  bool reuse = false;
+  bool keep = false;
+};
+
+int generate(const Options& o) {
+  auto mission = cdl::loadMissionText(testing::kQlearnMission, "qlearn.cdl");
+  if (!mission) {
+    std::fprintf(stderr, "%s\n", mission.error().str().c_str());
+    return 3;
+  }
+  auto world = sim::readOvl("MISSION-AREA 30 20\nCONTROL MEASURES:\nPP StartPlace 4 10 0.2\n", "q.ovl");
+  if (!world) {
+    std::fprintf(stderr, "%s\n", world.error().str().c_str());
+    return 3;
+  }
+  std::ofstream out(o.path, std::ios::binary);
+  sim::RunLogWriter log(out);
+  sim::RunOptions ro;
+  ro.seed = 1;
+  ro.max_steps = o.records;
+  ro.mission_path = "tests/test_missions.hpp:kQlearnMission";
+  auto r = sim::runMission(mission->mission, *world, ro, &log);
+  if (!r) {
+    std::fprintf(stderr, "%s\n", r.error().str().c_str());
+    return 3;
+  }
+  return 0;
+}
+
+struct Timer {
+  std::clock_t cpu = std::clock();
+  std::chrono::steady_clock::time_point wall = std::chrono::steady_clock::now();
+  double cpuS() const { return static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC; }
+  double wallS() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall).count(); }
+};
+
+void report(const char* pass, long records, const Timer& t) {
+  double cpu = t.cpuS(), wall = t.wallS();
+  std::printf("%-7s %10ld records  wall %7.3f s  cpu %7.3f s  %6.3f M records/s (wall)  "
+              "%6.3f M records/s per core (cpu)\n",
+              pass, records, wall, cpu, records / wall / 1e6, records / cpu / 1e6);
+}
+
+int readPass(const Options& o, sim::RunLogFields fields) {
+  Timer t;
+  sim::RunLogReaderOptions ro;
+  ro.fields = fields;
+  auto reader = sim::RunLogReader::open(o.path, ro);
+  if (!reader) {
+    std::fprintf(stderr, "%s\n", reader.error().str().c_str());
+    return 3;
+  }
+  sim::RunLogStep step;
+  long records = 0, decisions = 0;
+  double sink = 0.0;
+  for (;;) {
+    auto more = reader->next(step);
+    if (!more) {
+      std::fprintf(stderr, "%s\n", more.error().str().c_str());
+      return 3;
+    }
+    if (!*more) break;
+    ++records;
+    decisions += static_cast<long>(step.q.size());
+    sink += step.t + static_cast<double>(step.q.size());
+  }
+  report(fields == sim::RunLogFields::kAll ? "read" : "read-q", records, t);
+  if (fields == sim::RunLogFields::kAll)
+    std::printf("        -> %.1f bytes and %.3f decisions per record\n",
+                static_cast<double>(reader->bytesRead()) / static_cast<double>(records),
+                static_cast<double>(decisions) / static_cast<double>(records));
+  if (sink == 42.0) std::printf(" ");  // keeps the loop's work observable
+  return 0;
+}
+
+int trainPass(const Options& o) {
+  Timer t;
+  rltrain::QOfflineOptions q;
+  q.sweeps = o.sweeps;
+  auto r = rltrain::trainQOffline({o.path}, q);
+  if (!r) {
+    std::fprintf(stderr, "%s\n", r.error().str().c_str());
+    return 3;
+  }
+  report("train", static_cast<long>(r->records), t);
+  std::printf("        -> %lld transitions, %d sweeps, max |dQ| of the last sweep %.3g\n",
+              static_cast<long long>(r->transitions), r->sweeps, r->sweep_delta.back());
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"rltrain_q_bench: records/s of `mforge rltrain q` on a generated QLEARN run log"};
+  Options o;
+  app.add_option("--records", o.records, "Cycles of the generated run (one step record each)")->capture_default_str();
+  app.add_option("--sweeps", o.sweeps, "Sweeps of the train pass")->capture_default_str();
+  app.add_option("--path", o.path, "Where the log is written")->capture_default_str();
+  app.add_flag("--reuse", o.reuse, "Read an existing log at --path instead of generating it");
+  app.add_flag("--keep", o.keep, "Keep the log afterwards");
+  CLI11_PARSE(app, argc, argv);
+  if (!o.reuse || !std::filesystem::exists(o.path)) {
+    Timer t;
+    if (int rc = generate(o)) return rc;
+    std::printf("generated %s: %ld records, %.1f MB in %.1f s\n", o.path.c_str(), o.records,
+                static_cast<double>(std::filesystem::file_size(o.path)) / 1e6, t.wallS());
+  }
+  int rc = readPass(o, sim::RunLogFields::kAll);
+  if (!rc) rc = readPass(o, sim::RunLogFields::kQLearning);
+  if (!rc) rc = trainPass(o);
+  if (!o.keep) std::filesystem::remove(o.path);
+  return rc;
+}

@@ -1,0 +1,236 @@
+// Experiments 1, 2 and 5 of issue 5 (the MARS report's CBR results, docs/experiments.md):
+//  * `cbr` (experiment 1, seed Figure 3): GoTo_CBR with our case library against GoTo with the best
+//    static parameters NLopt finds for each density, on random fields of density 0.05 ... 0.40;
+//  * `hospital` (experiment 2, seed Figure 4): the same two in a world of five bands of different
+//    density between start and goal;
+//  * `casebase` (experiment 5): our library against MissionLab's shipped one on the experiment-1 fields.
+//
+// Shared machinery, declared here so the tests can reach it: the two missions (GoTo with the five
+// parameters a case outputs, GoTo_CBR), the NLopt tuning of the static parameters on training fields,
+// and the construction of our library (casebase::CaseTrainer on logged training runs for the
+// situations, then the case outputs set by a two-point rule whose 10 values NLopt tunes on training
+// fields). Training fields and test fields never share a seed. Everything is deterministic: NLopt runs
+// derivative-free on a fixed evaluation budget, and every simulation has a fixed seed.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mforge/casebase/case_library.hpp"
+#include "mforge/casebase/train.hpp"
+#include "mforge/experiments/report.hpp"
+#include "mforge/sim/world.hpp"
+#include "mforge/support/error.hpp"
+
+namespace mforge::experiments {
+
+using Progress = std::function<void(const std::string&)>;
+
+// GoTo's parameters, the five a case outputs (MoveToGoal_Gain, Obstacle_Gain, Obstacle_Sphere,
+// Noise_Gain, Noise_Persistence).
+struct StaticParams {
+  double goal_gain = 1.0;
+  double obstacle_gain = 1.0;
+  double sphere = 1.0;
+  double wander_gain = 0.3;
+  int persistence = 10;
+};
+
+// The world and run settings every CBR experiment shares (issue 5's defaults).
+struct CbrSetup {
+  double width = 100, height = 100;
+  sim::Vec2 start{5, 50}, goal{95, 50};
+  double goal_tolerance = 1.0;
+  double radius_min = 0.5, radius_max = 2.0;
+  std::int64_t max_steps = 3000;
+  std::uint64_t seed = 1;
+  Expected<void> validate() const;
+};
+
+// Seeds of the fields (and of the runs on them): test and training fields come from disjoint ranges.
+enum class FieldUse { kTest = 0, kTrain = 1 };
+std::uint64_t cbrFieldSeed(const CbrSetup& setup, FieldUse use, int density_index, int k);
+Expected<sim::World> cbrField(const CbrSetup& setup, double density, std::uint64_t seed);
+
+// GoTo from the start to the goal with the given parameters (margin 0.5 m, DRIVE base_vel 0.2,
+// max_vel 0.5, AtGoal within goal_tolerance), and GoTo_CBR on the same route.
+std::string cbrGotoMissionCdl(const StaticParams& p, const CbrSetup& setup);
+std::string cbrCaseMissionCdl(const CbrSetup& setup);
+
+struct RunOutcome {
+  bool solved = false;
+  std::int64_t steps = 0;
+  double distance = 0;
+  double remaining = 0;  // distance from the final position to the goal (m)
+};
+
+// What one tuning objective value is: the mean over the fields of steps for a solved run and
+// max_steps * (2 + remaining / route length) for an unsolved one, so solving one more field outweighs
+// any saving in steps, and among unsolved runs getting closer to the goal counts (without that the
+// objective is flat where nothing is solved, and the search cannot move).
+double tuningCost(const std::vector<RunOutcome>& runs, std::int64_t max_steps, double route_length);
+
+// The bounds of every tuned parameter: the case outputs' own (docs/formats/cases.md), with the
+// obstacle gain allowed up to 3 (what the safety rule lets a case reach: 1.5 + 1.5).
+struct ParamBounds {
+  double goal_lo = 0.1, goal_hi = 1.5;
+  double obstacle_lo = 0.2, obstacle_hi = 3.0;
+  double sphere_lo = 0.5, sphere_hi = 15.0;
+  double wander_lo = 0.0, wander_hi = 1.5;
+  double persistence_lo = 5, persistence_hi = 50;
+};
+
+struct StaticTuneConfig {
+  int fields = 4;     // training fields per density
+  int evals = 24;     // objective evaluations per density (5 fixed starting guesses, then BOBYQA)
+};
+
+struct TunedStatic {
+  StaticParams params;
+  double cost = 0;          // tuningCost on the training fields
+  int train_solved = 0, train_fields = 0;
+  int evaluations = 0;
+};
+
+// NLopt (BOBYQA, bounded, derivative-free) over the five GoTo parameters on `fields`.
+Expected<TunedStatic> tuneStatic(const std::vector<sim::World>& fields, const std::vector<std::uint64_t>& run_seeds,
+                                 const CbrSetup& setup, const StaticTuneConfig& config);
+
+casebase::TrainOptions defaultLibraryTraining();
+
+// How our library is built.
+struct LibraryConfig {
+  std::vector<double> densities = {0.05, 0.10, 0.15, 0.20, 0.25, 0.30, 0.35, 0.40};
+  int log_fields = 2;    // per density: logged GoTo runs the trainer learns the situations from
+  StaticParams log_params{1.0, 1.0, 1.0, 0.3, 10};  // the logged GoTo's parameters
+  // The trainer's options: MissionLab's cap of 10 cases; a case is created when the best match's
+  // overall similarity is below create_other (0.95, ALGORITHMS §3's value for a successful case: with
+  // the default 0.85 a few dozen runs make only 3 cases).
+  casebase::TrainOptions train = defaultLibraryTraining();
+  int tune_fields = 2;   // per density: fields of the output-tuning objective
+  int evals = 40;        // objective evaluations of the output tuning (BOBYQA)
+};
+
+// The two-point rule: a case whose traversability toward the goal is F0 gets
+// out = blocked + F0 (open - blocked) for each of the five outputs (persistence rounded).
+struct CaseRule {
+  StaticParams open{1.5, 1.5, 1.0, 0.0, 10};
+  StaticParams blocked{1.0, 2.0, 2.0, 0.5, 15};
+};
+void applyCaseRule(const CaseRule& rule, const runtime::CbrConfig& cbr, casebase::CaseLibrary& library);
+
+struct BuiltLibrary {
+  casebase::CaseLibrary library;
+  casebase::TrainStats train;
+  CaseRule rule;
+  double cost = 0;            // tuning objective of the final rule (relative to the starting rule's: 1)
+  int tune_solved = 0, tune_fields = 0;
+  int evaluations = 0;
+};
+
+// Logs GoTo runs on training fields into casebase::CaseTrainer (the situations: case features), then
+// tunes the rule's 10 values with NLopt on other training fields (objective: the mean over densities of
+// tuningCost relative to the starting rule's). Success is set to 1 for every case
+// (the runtime then adapts a case's outputs by small random steps only).
+Expected<BuiltLibrary> buildCbrLibrary(const CbrSetup& setup, const LibraryConfig& config, const Progress& progress);
+
+// Runs GoTo_CBR with `library` (or GoTo with `params`) on each world with the matching run seed.
+Expected<std::vector<RunOutcome>> runCbrSystem(const casebase::CaseLibrary& library, const std::vector<sim::World>& worlds,
+                                               const std::vector<std::uint64_t>& seeds, const CbrSetup& setup);
+Expected<std::vector<RunOutcome>> runStaticSystem(const StaticParams& params, const std::vector<sim::World>& worlds,
+                                                  const std::vector<std::uint64_t>& seeds, const CbrSetup& setup);
+
+// A comparison of one system against the static baseline over the same runs.
+struct Comparison {
+  int solved = 0, static_solved = 0, common = 0;
+  double distance = 0, static_distance = 0;  // means over the runs both solve (NaN when none)
+  double steps = 0, static_steps = 0;
+  double improvement_distance_pct = 0, improvement_steps_pct = 0;  // (static - system) / static * 100
+};
+Comparison compareRuns(const std::vector<RunOutcome>& system, const std::vector<RunOutcome>& baseline);
+
+// ---- experiment 1 (`cbr`) and experiment 5 (`casebase`) -------------------------------------------
+
+struct CbrExpConfig {
+  CbrSetup setup;
+  std::vector<double> densities = {0.05, 0.10, 0.15, 0.20, 0.25, 0.30, 0.35, 0.40};
+  int runs = 40;                  // test fields per density
+  StaticTuneConfig tune;
+  LibraryConfig library;
+  std::optional<casebase::CaseLibrary> cases;  // use this library instead of building ours
+  std::string cases_name;                       // where it came from (for the markdown)
+  // Experiment 5: further libraries compared on the same fields (name, library).
+  std::vector<std::pair<std::string, casebase::CaseLibrary>> others;
+  Progress progress;
+  Expected<void> validate() const;
+};
+
+struct CbrDensityResult {
+  double density = 0;
+  TunedStatic tuned;
+  std::vector<RunOutcome> static_runs;
+  std::vector<std::vector<RunOutcome>> system_runs;  // [0] ours, then CbrExpConfig::others
+  std::vector<Comparison> comparisons;               // same order
+};
+
+struct CbrExpResult {
+  BuiltLibrary library;           // ours (the rule and cost are unset when the library was given)
+  bool built = false;
+  std::vector<std::string> system_names;  // "CBR (ours)", then the others
+  std::vector<CbrDensityResult> densities;
+  // Per system: the mean over densities (with commonly solved runs) of the improvements, and the
+  // total solved counts.
+  std::vector<double> mean_improvement_distance_pct, mean_improvement_steps_pct;
+  std::vector<int> solved;
+  int static_solved = 0;
+  std::vector<bool> never_fewer;  // no density where the system solves fewer runs than static
+};
+
+Expected<CbrExpResult> runCbrExperiment(const CbrExpConfig& config);
+
+Table cbrTable(const CbrExpResult& result, const CbrExpConfig& config);      // one row per (density, system)
+Table cbrRunsTable(const CbrExpResult& result, const CbrExpConfig& config);  // one row per test run
+std::string cbrSvg(const CbrExpResult& result, const CbrExpConfig& config);  // improvement vs density
+std::string cbrMarkdown(const CbrExpResult& result, const CbrExpConfig& config, const std::string& command,
+                        const std::string& title);
+Table cbrLibraryTable(const casebase::CaseLibrary& library, const runtime::CbrConfig& cbr);
+
+// ---- experiment 2 (`hospital`) --------------------------------------------------------------------
+
+struct HospitalConfig {
+  CbrSetup setup;
+  // Five bands across the route, each homogeneous: x from band_from to band_to in equal widths.
+  std::vector<double> band_densities = {0.10, 0.25, 0.05, 0.30, 0.15};
+  double band_from = 10, band_to = 90;
+  int worlds = 20;          // test worlds (seeds distinct from the training worlds)
+  int train_worlds = 6;     // the static baseline is tuned on these
+  int tune_evals = 30;
+  LibraryConfig library;
+  std::optional<casebase::CaseLibrary> cases;
+  std::string cases_name;
+  Progress progress;
+  Expected<void> validate() const;
+};
+
+// The hospital-approach world of a seed: each band is a generateField of its density (obstacle
+// centres inside the band), the start and goal clear zones kept free.
+Expected<sim::World> hospitalWorld(const HospitalConfig& config, std::uint64_t seed);
+
+struct HospitalResult {
+  BuiltLibrary library;
+  bool built = false;
+  TunedStatic tuned;
+  std::vector<std::uint64_t> seeds;
+  std::vector<RunOutcome> static_runs, cbr_runs;
+  Comparison comparison;
+};
+
+Expected<HospitalResult> runHospital(const HospitalConfig& config);
+Table hospitalTable(const HospitalResult& result);  // one row per test world
+std::string hospitalSvg(const HospitalResult& result, const HospitalConfig& config);  // world 1: both paths
+std::string hospitalMarkdown(const HospitalResult& result, const HospitalConfig& config, const std::string& command);
+
+}  // namespace mforge::experiments

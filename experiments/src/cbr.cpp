@@ -1,0 +1,743 @@
+// Experiment 1 (`mforge experiment cbr`) and the machinery the CBR experiments share (cbr.hpp).
+#include "mforge/experiments/cbr.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <optional>
+
+#include <fmt/format.h>
+#include <nlopt.h>
+
+#include "mforge/cdlgen/frontend.hpp"
+#include "mforge/experiments/svg_plot.hpp"
+#include "mforge/runtime/cbr.hpp"
+#include "mforge/sim/field.hpp"
+#include "mforge/sim/run.hpp"
+#include "mforge/support/format.hpp"
+
+namespace mforge::experiments {
+
+namespace rt = mforge::runtime;
+
+namespace {
+
+double nan() { return std::numeric_limits<double>::quiet_NaN(); }
+
+Error usage(const std::string& what, std::string m) { return Error{ErrorCode::kUsage, what + ": " + std::move(m), {}}; }
+
+// The route and the DRIVE settings both missions share (bench/missions/goto.cdl's shape).
+std::string missionCdl(const std::string& title, const std::string& go_parameters, const std::string& assemblage,
+                       const CbrSetup& setup) {
+  const std::string goal = fmt::format("{{{}, {}}}", formatDouble(setup.goal.x), formatDouble(setup.goal.y));
+  return fmt::format(R"cdl(/* mforge experiment: {title} */
+bindArch AuRA.urban;
+
+instBP<1,1> |The Wheels Binding Point| $BP from movement(
+  v<0,0> = ,
+  bound_to = base:DRIVE(
+        v<1,1> = FSA(
+            society[Start]<1,1>|Start| = [
+              Stop]<1,1>
+,
+            society[Go]<1,1>|Go| = [
+                %Goal_Location = {goal},
+{params}                %avoid_obstacle_safety_margin = {{0.5}}
+,
+              {assemblage}]<1,1>
+,
+            society[Done]<1,1>|Done| = [
+              Stop]<1,1>
+,
+            rules[Start]<1,1>|Start| = if [
+              Immediate]<1,1>|T0|
+ goto Go,
+            rules[Go]<1,1>|Go| = if [
+                %Goal_Tolerance = {{{tol}}},
+                %Goal_Location = {goal}
+,
+              AtGoal]<1,1>|T1|
+ goto Done)<1,1>|The State Machine|
+,
+        max_vel = {{0.5}},
+        base_vel = {{0.2}},
+        cautious_vel = {{0.05}},
+        cautious_mode = {{false}})<1,1>|The Wheel Actuator|
+);
+
+instBP<1,1> $R from vehicle(
+  bound_to = fieldRobot:DEFAULT_ROBOT(
+fieldRobot:[
+          $BP]
+)<1,1>|Individual Robot|
+);
+
+NoName:[
+[
+    $R]<1,1>|Group of Robots|
+]<1,1>
+)cdl",
+                     fmt::arg("title", title), fmt::arg("goal", goal), fmt::arg("params", go_parameters),
+                     fmt::arg("assemblage", assemblage), fmt::arg("tol", formatDouble(setup.goal_tolerance)));
+}
+
+Expected<runtime::Mission> loadMission(const std::string& text, const std::string& name) {
+  auto loaded = cdl::loadMissionText(text, name);
+  if (!loaded) return loaded.error();
+  return std::move(loaded->mission);
+}
+
+RunOutcome outcomeOf(const sim::RunSummary& s, sim::Vec2 goal) {
+  double remaining = 0;
+  if (!s.robots.empty() && !s.robots[0].trajectory.points.empty()) {
+    const sim::Vec2 p = s.robots[0].trajectory.points.back();
+    remaining = std::hypot(goal.x - p.x, goal.y - p.y);
+  }
+  return {s.completed, s.steps, s.distance, remaining};
+}
+
+// Parameters <-> the unit cube NLopt searches (persistence rounded to whole cycles).
+constexpr int kParams = 5;
+void toUnit(const StaticParams& p, const ParamBounds& b, double* u) {
+  auto n = [](double v, double lo, double hi) { return std::clamp((v - lo) / (hi - lo), 0.0, 1.0); };
+  u[0] = n(p.goal_gain, b.goal_lo, b.goal_hi);
+  u[1] = n(p.obstacle_gain, b.obstacle_lo, b.obstacle_hi);
+  u[2] = n(p.sphere, b.sphere_lo, b.sphere_hi);
+  u[3] = n(p.wander_gain, b.wander_lo, b.wander_hi);
+  u[4] = n(p.persistence, b.persistence_lo, b.persistence_hi);
+}
+StaticParams fromUnit(const double* u, const ParamBounds& b) {
+  auto v = [](double x, double lo, double hi) { return lo + std::clamp(x, 0.0, 1.0) * (hi - lo); };
+  // Values are rounded to 4 decimals (what a case file and the runtime's board hold), so the tuned
+  // parameters print exactly as they ran.
+  auto r4 = [](double x) { return std::round(x * 10000.0) / 10000.0; };
+  StaticParams p;
+  p.goal_gain = r4(v(u[0], b.goal_lo, b.goal_hi));
+  p.obstacle_gain = r4(v(u[1], b.obstacle_lo, b.obstacle_hi));
+  p.sphere = r4(v(u[2], b.sphere_lo, b.sphere_hi));
+  p.wander_gain = r4(v(u[3], b.wander_lo, b.wander_hi));
+  p.persistence = static_cast<int>(std::lround(v(u[4], b.persistence_lo, b.persistence_hi)));
+  return p;
+}
+
+// A budgeted, bounded BOBYQA minimisation on the unit cube that remembers the best point it saw (the
+// objective is piecewise constant, so NLopt's own stopping point is not necessarily the best).
+// `starts` are evaluated first; BOBYQA starts from the best of them with the remaining budget.
+struct Minimiser {
+  std::function<Expected<double>(const std::vector<double>&)> f;
+  std::vector<double> best_x;
+  double best = HUGE_VAL;
+  int evaluations = 0, budget = 0;
+  std::optional<Error> error;
+
+  Expected<double> eval(const std::vector<double>& x) {
+    ++evaluations;
+    auto v = f(x);
+    if (!v) return v.error();
+    if (*v < best) {  // strict: the first of equal points is kept
+      best = *v;
+      best_x = x;
+    }
+    return *v;
+  }
+
+  static double trampoline(unsigned n, const double* x, double*, void* data) {
+    auto* self = static_cast<Minimiser*>(data);
+    if (self->error || self->evaluations >= self->budget) return self->best;
+    auto v = self->eval(std::vector<double>(x, x + n));
+    if (!v) {
+      self->error = v.error();
+      return HUGE_VAL;
+    }
+    return *v;
+  }
+
+  Expected<void> run(const std::vector<std::vector<double>>& starts, int total_budget) {
+    budget = total_budget;
+    for (const auto& s : starts) {
+      if (evaluations >= budget) break;
+      if (auto v = eval(s); !v) return v.error();
+    }
+    const unsigned n = static_cast<unsigned>(best_x.size());
+    if (evaluations >= budget || n == 0) return {};
+    nlopt_opt opt = nlopt_create(NLOPT_LN_BOBYQA, n);
+    std::vector<double> lo(n, 0.0), hi(n, 1.0), step(n, 0.15), x = best_x;
+    for (unsigned i = 0; i < n; ++i) x[i] = std::clamp(x[i], 0.0, 1.0);
+    nlopt_set_lower_bounds(opt, lo.data());
+    nlopt_set_upper_bounds(opt, hi.data());
+    nlopt_set_initial_step(opt, step.data());
+    nlopt_set_min_objective(opt, &Minimiser::trampoline, this);
+    nlopt_set_maxeval(opt, budget - evaluations);
+    double value = 0;
+    nlopt_optimize(opt, x.data(), &value);  // its result code does not matter: best_x is kept
+    nlopt_destroy(opt);
+    if (error) return *error;
+    return {};
+  }
+};
+
+const ParamBounds kBounds;
+
+}  // namespace
+
+Expected<void> CbrSetup::validate() const {
+  if (!(width >= 10 && height >= 10 && width <= 10000 && height <= 10000)) return usage("cbr", "field size must be in [10, 10000] m");
+  if (max_steps < 1 || max_steps > 10'000'000) return usage("cbr", "--max-steps must be in [1, 10000000]");
+  if (!(goal_tolerance > 0)) return usage("cbr", "goal tolerance must be positive");
+  return {};
+}
+
+std::uint64_t cbrFieldSeed(const CbrSetup& setup, FieldUse use, int density_index, int k) {
+  return setup.seed + static_cast<std::uint64_t>(use) * 1'000'000ULL + static_cast<std::uint64_t>(density_index) * 10'000ULL +
+         static_cast<std::uint64_t>(k);
+}
+
+Expected<sim::World> cbrField(const CbrSetup& setup, double density, std::uint64_t seed) {
+  sim::FieldOptions fo;
+  fo.density = density;
+  fo.width = setup.width;
+  fo.height = setup.height;
+  fo.seed = seed;
+  fo.radius_min = setup.radius_min;
+  fo.radius_max = setup.radius_max;
+  fo.start = setup.start;
+  fo.goal = setup.goal;
+  return sim::generateField(fo);
+}
+
+std::string cbrGotoMissionCdl(const StaticParams& p, const CbrSetup& setup) {
+  const std::string params = fmt::format(
+      "                %move_to_location_gain = {{{}}},\n                %wander_gain = {{{}}},\n"
+      "                %persistence = {{{}}},\n                %avoid_obstacle_gain = {{{}}},\n"
+      "                %avoid_obstacle_sphere = {{{}}},\n",
+      formatDouble(p.goal_gain), formatDouble(p.wander_gain), p.persistence, formatDouble(p.obstacle_gain),
+      formatDouble(p.sphere));
+  return missionCdl("GoTo with static parameters", params, "GoTo", setup);
+}
+
+std::string cbrCaseMissionCdl(const CbrSetup& setup) { return missionCdl("GoTo_CBR", "", "GoTo_CBR", setup); }
+
+double tuningCost(const std::vector<RunOutcome>& runs, std::int64_t max_steps, double route_length) {
+  if (runs.empty()) return 0;
+  const double budget = static_cast<double>(max_steps), route = route_length > 0 ? route_length : 1.0;
+  double sum = 0;
+  for (const RunOutcome& r : runs) sum += r.solved ? static_cast<double>(r.steps) : budget * (2.0 + r.remaining / route);
+  return sum / static_cast<double>(runs.size());
+}
+
+namespace {
+double routeLength(const CbrSetup& s) { return std::hypot(s.goal.x - s.start.x, s.goal.y - s.start.y); }
+}  // namespace
+
+namespace {
+
+Expected<std::vector<RunOutcome>> runMissionOn(const runtime::Mission& mission, const sim::RunOptions& base,
+                                               const std::vector<sim::World>& worlds,
+                                               const std::vector<std::uint64_t>& seeds, sim::Vec2 goal) {
+  std::vector<RunOutcome> out;
+  out.reserve(worlds.size());
+  for (std::size_t i = 0; i < worlds.size(); ++i) {
+    sim::RunOptions ro = base;
+    ro.seed = seeds[i];
+    auto run = sim::runMission(mission, worlds[i], ro);
+    if (!run) return run.error();
+    out.push_back(outcomeOf(*run, goal));
+  }
+  return out;
+}
+
+}  // namespace
+
+Expected<std::vector<RunOutcome>> runStaticSystem(const StaticParams& params, const std::vector<sim::World>& worlds,
+                                                  const std::vector<std::uint64_t>& seeds, const CbrSetup& setup) {
+  auto mission = loadMission(cbrGotoMissionCdl(params, setup), "<cbr experiment: GoTo>");
+  if (!mission) return mission.error();
+  sim::RunOptions ro;
+  ro.max_steps = setup.max_steps;
+  return runMissionOn(*mission, ro, worlds, seeds, setup.goal);
+}
+
+Expected<std::vector<RunOutcome>> runCbrSystem(const casebase::CaseLibrary& library, const std::vector<sim::World>& worlds,
+                                               const std::vector<std::uint64_t>& seeds, const CbrSetup& setup) {
+  auto mission = loadMission(cbrCaseMissionCdl(setup), "<cbr experiment: GoTo_CBR>");
+  if (!mission) return mission.error();
+  sim::RunOptions ro;
+  ro.max_steps = setup.max_steps;
+  if (library.numRegions() != 0) ro.cbr.features.num_regions = library.numRegions();
+  ro.cbr_cases = casebase::toRuntimeCases(library);
+  return runMissionOn(*mission, ro, worlds, seeds, setup.goal);
+}
+
+Expected<TunedStatic> tuneStatic(const std::vector<sim::World>& fields, const std::vector<std::uint64_t>& run_seeds,
+                                 const CbrSetup& setup, const StaticTuneConfig& config) {
+  Minimiser m;
+  m.f = [&](const std::vector<double>& u) -> Expected<double> {
+    auto runs = runStaticSystem(fromUnit(u.data(), kBounds), fields, run_seeds, setup);
+    if (!runs) return runs.error();
+    return tuningCost(*runs, setup.max_steps, routeLength(setup));
+  };
+  // Five guesses a person would try, from fast and bold (the first) through the LM experiment's GoTo
+  // to cautious and ever noisier ones for dense fields.
+  std::vector<std::vector<double>> starts;
+  for (const StaticParams& p : {StaticParams{1.5, 1.5, 1.0, 0.2, 10}, StaticParams{1.0, 1.0, 1.0, 0.3, 10},
+                                StaticParams{1.0, 2.0, 2.0, 0.8, 20}, StaticParams{1.2, 2.5, 1.5, 1.2, 30},
+                                StaticParams{0.8, 3.0, 3.0, 1.5, 40}}) {
+    std::vector<double> u(kParams);
+    toUnit(p, kBounds, u.data());
+    starts.push_back(u);
+  }
+  if (auto r = m.run(starts, config.evals); !r) return r.error();
+  TunedStatic t;
+  t.params = fromUnit(m.best_x.data(), kBounds);
+  t.evaluations = m.evaluations;
+  auto runs = runStaticSystem(t.params, fields, run_seeds, setup);
+  if (!runs) return runs.error();
+  t.cost = tuningCost(*runs, setup.max_steps, routeLength(setup));
+  t.train_fields = static_cast<int>(runs->size());
+  for (const RunOutcome& r : *runs) t.train_solved += r.solved;
+  return t;
+}
+
+namespace {
+
+// A case's traversability per region, as the runtime's controller computes it; returns the regions.
+int caseTraversability(const casebase::Case& c, const runtime::CbrConfig& cbr, double* f) {
+  rt::CbrSpatial s;
+  s.goal_distance = c.goal_distance.value;
+  s.num_regions = static_cast<int>(std::min<std::size_t>(c.regions.size(), rt::kCbrMaxRegions));
+  for (int j = 0; j < s.num_regions; ++j) {
+    s.density[j] = c.regions[static_cast<std::size_t>(j)].density.value;
+    s.distance[j] = c.regions[static_cast<std::size_t>(j)].distance.value;
+  }
+  for (int j = 0; j < rt::kCbrMaxRegions; ++j) f[j] = 1.0;
+  rt::cbrTraversability(s, cbr.d_min, cbr.d_max, f);
+  return s.num_regions;
+}
+
+}  // namespace
+
+void applyCaseRule(const CaseRule& rule, const runtime::CbrConfig& cbr, casebase::CaseLibrary& library) {
+  for (casebase::Case& c : library.cases) {
+    double f[rt::kCbrMaxRegions];
+    caseTraversability(c, cbr, f);
+    const double t = std::clamp(f[0], 0.0, 1.0);  // toward the goal
+    auto mix = [&](double open, double blocked) { return std::round((blocked + t * (open - blocked)) * 10000.0) / 10000.0; };
+    c.outputs[rt::kCbrMoveToGoalGain].value = mix(rule.open.goal_gain, rule.blocked.goal_gain);
+    c.outputs[rt::kCbrObstacleGain].value = mix(rule.open.obstacle_gain, rule.blocked.obstacle_gain);
+    c.outputs[rt::kCbrObstacleSphere].value = mix(rule.open.sphere, rule.blocked.sphere);
+    c.outputs[rt::kCbrNoiseGain].value = mix(rule.open.wander_gain, rule.blocked.wander_gain);
+    c.outputs[rt::kCbrNoisePersistence].value =
+        std::round(rule.blocked.persistence + t * (rule.open.persistence - rule.blocked.persistence));
+    for (auto& o : c.outputs) {
+      o.has_adaptation = false;
+      o.adaptation = 0;
+    }
+    c.success = 1.0;
+    c.improvement = 0.0;
+  }
+}
+
+namespace {
+
+// A recorder that feeds every cycle of a run straight into the trainer (what `mforge run --log
+// --log-obstacles` followed by `casebase train` does, without the file).
+class TrainerFeed : public sim::RunIoRecorder {
+ public:
+  TrainerFeed(casebase::CaseTrainer& trainer, sim::Vec2 goal) : trainer_(trainer), goal_(goal) {}
+  void robot(int, const std::string&, const runtime::ExecutorConfig&) override {}
+  void cycle(int index, const runtime::SensorFrame& frame, const runtime::Command&, bool) override {
+    if (!frame.has_pose) return;
+    trainer_.record(index, rt::Vec2(frame.pose.x, frame.pose.y), frame.pose.heading_deg, rt::Vec2(goal_.x, goal_.y),
+                    frame.obstacles, frame.has_obstacles ? frame.num_obstacles : 0);
+  }
+
+ private:
+  casebase::CaseTrainer& trainer_;
+  sim::Vec2 goal_;
+};
+
+}  // namespace
+
+casebase::TrainOptions defaultLibraryTraining() {
+  casebase::TrainOptions t;
+  t.max_cases = 10;
+  t.create_other = 0.95;
+  return t;
+}
+
+Expected<BuiltLibrary> buildCbrLibrary(const CbrSetup& setup, const LibraryConfig& config, const Progress& progress) {
+  if (auto v = setup.validate(); !v) return v.error();
+  if (config.densities.empty() || config.log_fields < 1 || config.tune_fields < 1 || config.evals < 1)
+    return usage("cbr library", "needs densities, at least one log and one tuning field, one evaluation and one case");
+  // 1. The situations: GoTo runs on training fields, every cycle fed to the trainer.
+  if (auto v = config.train.validate(); !v) return v.error();
+  casebase::CaseTrainer trainer(config.train, casebase::CaseLibrary{});
+  auto mission = loadMission(cbrGotoMissionCdl(config.log_params, setup), "<cbr library: logged GoTo>");
+  if (!mission) return mission.error();
+  for (std::size_t di = 0; di < config.densities.size(); ++di) {
+    for (int k = 0; k < config.log_fields; ++k) {
+      // Training seeds past the tuning fields' (k >= 1000), so the logged fields are fields of their own.
+      std::uint64_t seed = cbrFieldSeed(setup, FieldUse::kTrain, static_cast<int>(di), 1000 + k);
+      auto world = cbrField(setup, config.densities[di], seed);
+      if (!world) return world.error();
+      TrainerFeed feed(trainer, setup.goal);
+      sim::RunOptions ro;
+      ro.seed = seed;
+      ro.max_steps = setup.max_steps;
+      ro.record_io = &feed;
+      trainer.beginRun(1);
+      auto run = sim::runMission(*mission, *world, ro);
+      if (!run) return run.error();
+      trainer.endRun();
+    }
+  }
+  BuiltLibrary built;
+  built.train = trainer.stats();
+  built.library = trainer.library();
+  if (progress)
+    progress(fmt::format("cbr library: {} logged runs, {} records, {} cases ({} created, {} forgotten)",
+                         built.train.logs, built.train.used, built.library.cases.size(), built.train.created,
+                         built.train.forgotten));
+
+  // 2. The outputs: the rule's 10 values, tuned on training fields of every density.
+  std::vector<sim::World> fields;
+  std::vector<std::uint64_t> seeds;
+  for (std::size_t di = 0; di < config.densities.size(); ++di)
+    for (int k = 0; k < config.tune_fields; ++k) {
+      std::uint64_t seed = cbrFieldSeed(setup, FieldUse::kTrain, static_cast<int>(di), 2000 + k);
+      auto world = cbrField(setup, config.densities[di], seed);
+      if (!world) return world.error();
+      fields.push_back(std::move(*world));
+      seeds.push_back(seed);
+    }
+  const rt::CbrConfig cbr;
+  auto ruleOf = [](const std::vector<double>& u) {
+    CaseRule r;
+    r.open = fromUnit(u.data(), kBounds);
+    r.blocked = fromUnit(u.data() + kParams, kBounds);
+    return r;
+  };
+  // The objective weighs every density alike: the mean over densities of the cost relative to the
+  // starting rule's cost at that density (pooled, the failures of the dense fields would drown what
+  // the open fields gain from a faster rule).
+  const std::size_t per = static_cast<std::size_t>(config.tune_fields);
+  std::vector<double> reference;
+  auto relative = [&](const std::vector<RunOutcome>& runs) {
+    double sum = 0;
+    const bool first = reference.empty();
+    for (std::size_t di = 0; di < config.densities.size(); ++di) {
+      std::vector<RunOutcome> block(runs.begin() + static_cast<std::ptrdiff_t>(di * per),
+                                    runs.begin() + static_cast<std::ptrdiff_t>((di + 1) * per));
+      double c = tuningCost(block, setup.max_steps, routeLength(setup));
+      if (first) reference.push_back(c > 0 ? c : 1.0);
+      sum += c / reference[di];
+    }
+    return sum / static_cast<double>(config.densities.size());
+  };
+  Minimiser m;
+  m.f = [&](const std::vector<double>& u) -> Expected<double> {
+    casebase::CaseLibrary lib = built.library;
+    applyCaseRule(ruleOf(u), cbr, lib);
+    auto runs = runCbrSystem(lib, fields, seeds, setup);
+    if (!runs) return runs.error();
+    double cost = relative(*runs);
+    if (progress && m.evaluations % 10 == 0)
+      progress(fmt::format("cbr library: tuning evaluation {}/{}, best relative cost {:.3f}", m.evaluations, config.evals,
+                           std::min(cost, m.best)));
+    return cost;
+  };
+  std::vector<double> start(2 * kParams);
+  CaseRule initial;
+  toUnit(initial.open, kBounds, start.data());
+  toUnit(initial.blocked, kBounds, start.data() + kParams);
+  if (auto r = m.run({start}, config.evals); !r) return r.error();
+  built.rule = ruleOf(m.best_x);
+  built.evaluations = m.evaluations;
+  applyCaseRule(built.rule, cbr, built.library);
+  auto runs = runCbrSystem(built.library, fields, seeds, setup);
+  if (!runs) return runs.error();
+  built.cost = relative(*runs);
+  built.tune_fields = static_cast<int>(runs->size());
+  for (const RunOutcome& r : *runs) built.tune_solved += r.solved;
+  return built;
+}
+
+Comparison compareRuns(const std::vector<RunOutcome>& system, const std::vector<RunOutcome>& baseline) {
+  Comparison c;
+  double d = 0, sd = 0, st = 0, sst = 0;
+  for (std::size_t i = 0; i < system.size() && i < baseline.size(); ++i) {
+    c.solved += system[i].solved;
+    c.static_solved += baseline[i].solved;
+    if (!system[i].solved || !baseline[i].solved) continue;
+    ++c.common;
+    d += system[i].distance;
+    sd += baseline[i].distance;
+    st += static_cast<double>(system[i].steps);
+    sst += static_cast<double>(baseline[i].steps);
+  }
+  if (c.common == 0) {
+    c.distance = c.static_distance = c.steps = c.static_steps = nan();
+    c.improvement_distance_pct = c.improvement_steps_pct = nan();
+    return c;
+  }
+  const double n = c.common;
+  c.distance = d / n;
+  c.static_distance = sd / n;
+  c.steps = st / n;
+  c.static_steps = sst / n;
+  c.improvement_distance_pct = 100.0 * (c.static_distance - c.distance) / c.static_distance;
+  c.improvement_steps_pct = 100.0 * (c.static_steps - c.steps) / c.static_steps;
+  return c;
+}
+
+Expected<void> CbrExpConfig::validate() const {
+  if (auto v = setup.validate(); !v) return v;
+  if (densities.empty()) return usage("cbr", "needs at least one density");
+  for (double d : densities)
+    if (!(d >= 0 && d <= 0.6)) return usage("cbr", "densities must lie in [0, 0.6]");
+  if (densities.size() > 100) return usage("cbr", "at most 100 densities");
+  if (runs < 1 || runs > 10000) return usage("cbr", "--runs must be in [1, 10000]");
+  if (tune.fields < 1 || tune.fields > 1000 || tune.evals < 1 || tune.evals > 100000)
+    return usage("cbr", "--tune-fields must be in [1, 1000] and --tune-evals in [1, 100000]");
+  if (library.log_fields < 1 || library.log_fields > 1000 || library.tune_fields < 1 || library.tune_fields > 1000 ||
+      library.evals < 1 || library.evals > 100000)
+    return usage("cbr", "--library-fields must be in [1, 1000] and --library-evals in [1, 100000]");
+  return {};
+}
+
+Expected<CbrExpResult> runCbrExperiment(const CbrExpConfig& config) {
+  if (auto v = config.validate(); !v) return v.error();
+  CbrExpResult result;
+  if (config.cases) {
+    result.library.library = *config.cases;
+  } else {
+    auto built = buildCbrLibrary(config.setup, config.library, config.progress);
+    if (!built) return built.error();
+    result.library = std::move(*built);
+    result.built = true;
+  }
+  std::vector<const casebase::CaseLibrary*> libraries = {&result.library.library};
+  result.system_names = {config.cases ? "CBR (" + config.cases_name + ")" : "CBR (ours)"};
+  for (const auto& [name, lib] : config.others) {
+    libraries.push_back(&lib);
+    result.system_names.push_back("CBR (" + name + ")");
+  }
+
+  for (std::size_t di = 0; di < config.densities.size(); ++di) {
+    const double density = config.densities[di];
+    CbrDensityResult dr;
+    dr.density = density;
+    // The baseline's tuning fields (training seeds 0 ... fields - 1) and the test fields.
+    std::vector<sim::World> train, test;
+    std::vector<std::uint64_t> train_seeds, test_seeds;
+    for (int k = 0; k < config.tune.fields; ++k) {
+      std::uint64_t seed = cbrFieldSeed(config.setup, FieldUse::kTrain, static_cast<int>(di), k);
+      auto w = cbrField(config.setup, density, seed);
+      if (!w) return w.error();
+      train.push_back(std::move(*w));
+      train_seeds.push_back(seed);
+    }
+    for (int k = 0; k < config.runs; ++k) {
+      std::uint64_t seed = cbrFieldSeed(config.setup, FieldUse::kTest, static_cast<int>(di), k);
+      auto w = cbrField(config.setup, density, seed);
+      if (!w) return w.error();
+      test.push_back(std::move(*w));
+      test_seeds.push_back(seed);
+    }
+    auto tuned = tuneStatic(train, train_seeds, config.setup, config.tune);
+    if (!tuned) return tuned.error();
+    dr.tuned = *tuned;
+    auto st = runStaticSystem(dr.tuned.params, test, test_seeds, config.setup);
+    if (!st) return st.error();
+    dr.static_runs = std::move(*st);
+    for (const casebase::CaseLibrary* lib : libraries) {
+      auto runs = runCbrSystem(*lib, test, test_seeds, config.setup);
+      if (!runs) return runs.error();
+      dr.comparisons.push_back(compareRuns(*runs, dr.static_runs));
+      dr.system_runs.push_back(std::move(*runs));
+    }
+    if (config.progress) {
+      const Comparison& c = dr.comparisons[0];
+      config.progress(fmt::format("cbr: density {}: static solved {}/{}, CBR solved {}; over {} common runs distance "
+                                  "{:.1f}% and steps {:.1f}% better",
+                                  formatDouble(density), c.static_solved, config.runs, c.solved, c.common,
+                                  c.improvement_distance_pct, c.improvement_steps_pct));
+    }
+    result.densities.push_back(std::move(dr));
+  }
+
+  const std::size_t systems = libraries.size();
+  result.mean_improvement_distance_pct.assign(systems, 0);
+  result.mean_improvement_steps_pct.assign(systems, 0);
+  result.solved.assign(systems, 0);
+  result.never_fewer.assign(systems, true);
+  for (std::size_t s = 0; s < systems; ++s) {
+    int counted = 0;
+    for (const CbrDensityResult& dr : result.densities) {
+      const Comparison& c = dr.comparisons[s];
+      result.solved[s] += c.solved;
+      if (c.solved < c.static_solved) result.never_fewer[s] = false;
+      if (c.common == 0) continue;
+      ++counted;
+      result.mean_improvement_distance_pct[s] += c.improvement_distance_pct;
+      result.mean_improvement_steps_pct[s] += c.improvement_steps_pct;
+    }
+    result.mean_improvement_distance_pct[s] = counted ? result.mean_improvement_distance_pct[s] / counted : nan();
+    result.mean_improvement_steps_pct[s] = counted ? result.mean_improvement_steps_pct[s] / counted : nan();
+  }
+  for (const CbrDensityResult& dr : result.densities) result.static_solved += dr.comparisons[0].static_solved;
+  return result;
+}
+
+namespace {
+
+std::string paramsText(const StaticParams& p) {
+  return fmt::format("goal {}, obstacle {}, sphere {}, wander {}, persistence {}", formatCell(p.goal_gain, 3),
+                     formatCell(p.obstacle_gain, 3), formatCell(p.sphere, 3), formatCell(p.wander_gain, 3), p.persistence);
+}
+
+}  // namespace
+
+Table cbrTable(const CbrExpResult& result, const CbrExpConfig& config) {
+  Table t;
+  t.columns = {"density", "system", "runs", "solved", "static_solved", "common_runs", "mean_distance_m",
+               "static_mean_distance_m", "distance_improvement_pct", "mean_steps", "static_mean_steps",
+               "steps_improvement_pct", "static_goal_gain", "static_obstacle_gain", "static_sphere",
+               "static_wander_gain", "static_persistence", "static_train_solved", "static_train_cost"};
+  for (const CbrDensityResult& dr : result.densities)
+    for (std::size_t s = 0; s < dr.comparisons.size(); ++s) {
+      const Comparison& c = dr.comparisons[s];
+      const StaticParams& p = dr.tuned.params;
+      t.addRow({formatCell(dr.density, 2), result.system_names[s], std::to_string(config.runs), std::to_string(c.solved),
+                std::to_string(c.static_solved), std::to_string(c.common), formatCell(c.distance, 2),
+                formatCell(c.static_distance, 2), formatCell(c.improvement_distance_pct, 1), formatCell(c.steps, 1),
+                formatCell(c.static_steps, 1), formatCell(c.improvement_steps_pct, 1), formatCell(p.goal_gain, 4),
+                formatCell(p.obstacle_gain, 4), formatCell(p.sphere, 4), formatCell(p.wander_gain, 4),
+                std::to_string(p.persistence),
+                fmt::format("{}/{}", dr.tuned.train_solved, dr.tuned.train_fields), formatCell(dr.tuned.cost, 1)});
+    }
+  return t;
+}
+
+Table cbrRunsTable(const CbrExpResult& result, const CbrExpConfig& config) {
+  Table t;
+  t.columns = {"density", "field_seed", "system", "solved", "steps", "distance_m"};
+  for (std::size_t di = 0; di < result.densities.size(); ++di) {
+    const CbrDensityResult& dr = result.densities[di];
+    for (std::size_t k = 0; k < dr.static_runs.size(); ++k) {
+      const std::string seed = std::to_string(cbrFieldSeed(config.setup, FieldUse::kTest, static_cast<int>(di), static_cast<int>(k)));
+      auto row = [&](const std::string& name, const RunOutcome& r) {
+        t.addRow({formatCell(dr.density, 2), seed, name, r.solved ? "1" : "0", std::to_string(r.steps),
+                  formatCell(r.distance, 3)});
+      };
+      row("static", dr.static_runs[k]);
+      for (std::size_t s = 0; s < dr.system_runs.size(); ++s) row(result.system_names[s], dr.system_runs[s][k]);
+    }
+  }
+  return t;
+}
+
+std::string cbrSvg(const CbrExpResult& result, const CbrExpConfig&) {
+  LinePlot plot;
+  plot.title = "CBR vs NLopt-tuned static GoTo: improvement over commonly solved runs";
+  plot.x_label = "obstacle density";
+  plot.y_label = "% improvement (positive: CBR better)";
+  for (std::size_t s = 0; s < result.system_names.size(); ++s) {
+    LineSeries dist, steps;
+    dist.name = result.system_names[s] + ": travelled distance";
+    steps.name = result.system_names[s] + ": time steps";
+    steps.dashed = true;
+    for (const CbrDensityResult& dr : result.densities) {
+      dist.x.push_back(dr.density);
+      steps.x.push_back(dr.density);
+      dist.y.push_back(dr.comparisons[s].improvement_distance_pct);
+      steps.y.push_back(dr.comparisons[s].improvement_steps_pct);
+    }
+    plot.series.push_back(std::move(dist));
+    plot.series.push_back(std::move(steps));
+  }
+  return renderLinePlot(plot);
+}
+
+Table cbrLibraryTable(const casebase::CaseLibrary& library, const runtime::CbrConfig& cbr) {
+  Table t;
+  t.columns = {"id", "F0", "F1", "F2", "F3", "short_term", "long_term", "goal_gain", "noise_gain", "persistence",
+               "obstacle_gain", "sphere", "success"};
+  for (const casebase::Case& c : library.cases) {
+    double f[rt::kCbrMaxRegions];
+    const int regions = caseTraversability(c, cbr, f);
+    auto fj = [&](int j) { return j < regions ? formatCell(f[j], 2) : std::string("-"); };
+    t.addRow({std::to_string(c.id), fj(0), fj(1), fj(2), fj(3), formatCell(c.short_term.value, 2),
+              formatCell(c.long_term.value, 2), formatCell(c.outputs[rt::kCbrMoveToGoalGain].value, 3),
+              formatCell(c.outputs[rt::kCbrNoiseGain].value, 3),
+              formatCell(c.outputs[rt::kCbrNoisePersistence].value, 0),
+              formatCell(c.outputs[rt::kCbrObstacleGain].value, 3), formatCell(c.outputs[rt::kCbrObstacleSphere].value, 3),
+              formatCell(c.success, 2)});
+  }
+  return t;
+}
+
+std::string cbrMarkdown(const CbrExpResult& result, const CbrExpConfig& config, const std::string& command,
+                        const std::string& title) {
+  const CbrSetup& su = config.setup;
+  std::string s = "# " + title + "\n\n";
+  s += fmt::format("Regenerate: `{}`.\n\n", command);
+  s += fmt::format(
+      "Setup: {} × {} m fields (`generateField`, obstacle radii {}–{} m, density = covered fraction), start ({}, {}), "
+      "goal ({}, {}) within {} m, at most {} cycles of 1 s, {} test fields per density (each run once with its field "
+      "seed as run seed). Both systems drive DRIVE with base_vel 0.2 and max_vel 0.5, margin 0.5 m. The static "
+      "baseline is GoTo with goal gain, obstacle gain, sphere, wander gain and wander persistence tuned per density "
+      "by NLopt (BOBYQA on the unit cube of the case-output bounds, obstacle gain up to 3; 5 starting guesses then "
+      "BOBYQA, {} evaluations in all) on {} training fields of that density: it minimises the mean of steps "
+      "(solved) or {} × (2 + remaining distance / route length) (unsolved). Means are over the runs both systems solve.\n\n",
+      formatDouble(su.width), formatDouble(su.height), formatDouble(su.radius_min), formatDouble(su.radius_max),
+      formatDouble(su.start.x), formatDouble(su.start.y), formatDouble(su.goal.x), formatDouble(su.goal.y),
+      formatDouble(su.goal_tolerance), su.max_steps, config.runs, config.tune.evals, config.tune.fields,
+      su.max_steps);
+  if (result.built) {
+    const BuiltLibrary& b = result.library;
+    s += fmt::format(
+        "Our library: `casebase::CaseTrainer` on {} logged GoTo runs ({}; {} per density, training fields) gave "
+        "{} cases ({} records, {} created, {} forgotten, cap {}, creation below overall similarity {}); each case's outputs then follow the rule "
+        "out = blocked + F0·(open − blocked) (F0 = the case's traversability toward the goal), success 1, whose 10 "
+        "values NLopt (BOBYQA, {} evaluations) tuned on {} training fields ({} per density) with the same cost, "
+        "averaged over the densities relative to the starting rule's: {} of them solved, relative cost {:.3f}.\n\n* open: {}\n* blocked: {}\n\n",
+        b.train.logs, paramsText(config.library.log_params), config.library.log_fields, b.library.cases.size(),
+        b.train.used, b.train.created, b.train.forgotten, config.library.train.max_cases,
+        formatDouble(config.library.train.create_other), b.evaluations, b.tune_fields,
+        config.library.tune_fields, b.tune_solved, b.cost, paramsText(b.rule.open), paramsText(b.rule.blocked));
+  } else {
+    s += fmt::format("Library: {} ({} cases).\n\n", config.cases_name, result.library.library.cases.size());
+  }
+  for (const auto& [name, lib] : config.others) s += fmt::format("Also compared: {} ({} cases).\n\n", name, lib.cases.size());
+  Table t = cbrTable(result, config);
+  Table shown;
+  const std::vector<std::size_t> keep = {0, 1, 3, 4, 5, 6, 7, 8, 9, 10, 11};
+  for (std::size_t i : keep) shown.columns.push_back(t.columns[i]);
+  for (const auto& row : t.rows) {
+    std::vector<std::string> r;
+    for (std::size_t i : keep) r.push_back(row[i]);
+    shown.addRow(std::move(r));
+  }
+  s += toMarkdown(shown, {true, false, true, true, true, true, true, true, true, true, true});
+  s += "\nStatic parameters found per density (goal, obstacle, sphere, wander, persistence; training fields solved):\n\n";
+  s += "| density | static parameters | training solved | training cost |\n|---:|---|---:|---:|\n";
+  for (const CbrDensityResult& dr : result.densities)
+    s += fmt::format("| {} | {} | {}/{} | {} |\n", formatCell(dr.density, 2), paramsText(dr.tuned.params),
+                     dr.tuned.train_solved, dr.tuned.train_fields, formatCell(dr.tuned.cost, 1));
+  s += "\n";
+  for (std::size_t k = 0; k < result.system_names.size(); ++k)
+    s += fmt::format("{}: mean improvement over the densities **{}% distance, {}% steps**; solved {} of {} (static {}); "
+                     "fewer solved than static at some density: {}.\n\n",
+                     result.system_names[k], formatCell(result.mean_improvement_distance_pct[k], 1),
+                     formatCell(result.mean_improvement_steps_pct[k], 1), result.solved[k],
+                     config.runs * static_cast<int>(config.densities.size()), result.static_solved,
+                     result.never_fewer[k] ? "no" : "yes");
+  s += "Cases of the first library (F = traversability, region 0 toward the goal):\n\n";
+  s += toMarkdown(cbrLibraryTable(result.library.library, runtime::CbrConfig{}),
+                  std::vector<bool>(13, true));
+  return s;
+}
+
+}  // namespace mforge::experiments
