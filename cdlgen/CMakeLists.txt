@@ -23,8 +23,10 @@ mforge_add_library(cdlgen
     src/dot.cpp
     src/binding.cpp
     src/generate.cpp
+    src/goal_mission.cpp
     ${MFORGE_CDL_EMBEDDED}
-  PUBLIC_DEPS mforge::support mforge::runtime_ir mforge::pomdp)
+  PUBLIC_DEPS mforge::support mforge::runtime_ir mforge::pomdp
+  PRIVATE_DEPS fmt::fmt)
 
 file(GLOB MFORGE_CDLGEN_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
 if(MFORGE_CDLGEN_TESTS)

@@ -10,6 +10,7 @@
 #include <nlopt.h>
 
 #include "mforge/cdlgen/frontend.hpp"
+#include "mforge/cdlgen/goal_mission.hpp"
 #include "mforge/runtime/cbr.hpp"
 #include "mforge/sim/field.hpp"
 #include "mforge/sim/run.hpp"
@@ -252,35 +253,14 @@ CaseLibrary keepMostUsed(const CaseLibrary& lib, int k) {
 }
 
 std::string goToCbrMissionCdl(double goal_x, double goal_y) {
-  std::string g = fmt::format("{}, {}", goal_x, goal_y);
-  return fmt::format(R"(bindArch AuRA.urban;
-instBP<1,1> |The Wheels Binding Point| $BP from movement(
-  v<0,0> = ,
-  bound_to = base:DRIVE(
-        v<1,1> = FSA(
-            society[Start]<1,1>|Start| = [ Stop]<1,1>,
-            society[Go]<1,1>|Go| = [ %Goal_Location = {{{0}}}, %avoid_obstacle_safety_margin = {{0.5}}, GoTo_CBR]<1,1>,
-            society[Done]<1,1>|Done| = [ Stop]<1,1>,
-            rules[Start]<1,1>|Start| = if [ Immediate]<1,1>|T0| goto Go,
-            rules[Go]<1,1>|Go| = if [ %Goal_Tolerance = {{1.0}}, %Goal_Location = {{{0}}}, AtGoal]<1,1>|T1| goto Done
-        )<1,1>|The State Machine|,
-        max_vel = {{0.5}},
-        base_vel = {{0.2}},
-        cautious_vel = {{0.05}},
-        cautious_mode = {{false}})<1,1>|The Wheel Actuator|
-);
-instBP<1,1> $R from vehicle(
-  bound_to = evalRobot:DEFAULT_ROBOT(
-evalRobot:[
-          $BP]
-)<1,1>|Individual Robot|
-);
-NoName:[
-[
-    $R]<1,1>|Group of Robots|
-]<1,1>
-)",
-                     g);
+  cdl::GoalMission m;
+  m.assemblage = "GoTo_CBR";
+  m.goal_x = goal_x;
+  m.goal_y = goal_y;
+  m.tolerance = 1.0;
+  m.parameters = {{"avoid_obstacle_safety_margin", "0.5"}};
+  m.robot = "evalRobot";
+  return cdl::goalMissionCdl(m);
 }
 
 Expected<TuneResult> tune(const CaseLibrary& start, const TuneOptions& options, const TuneProgress& progress) {

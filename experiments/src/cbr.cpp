@@ -11,6 +11,7 @@
 #include <nlopt.h>
 
 #include "mforge/cdlgen/frontend.hpp"
+#include "mforge/cdlgen/goal_mission.hpp"
 #include "mforge/experiments/svg_plot.hpp"
 #include "mforge/runtime/cbr.hpp"
 #include "mforge/sim/field.hpp"
@@ -28,58 +29,17 @@ double nan() { return std::numeric_limits<double>::quiet_NaN(); }
 Error usage(const std::string& what, std::string m) { return Error{ErrorCode::kUsage, what + ": " + std::move(m), {}}; }
 
 // The route and the DRIVE settings both missions share (bench/missions/goto.cdl's shape).
-std::string missionCdl(const std::string& title, const std::string& go_parameters, const std::string& assemblage,
-                       const CbrSetup& setup) {
-  const std::string goal = fmt::format("{{{}, {}}}", formatDouble(setup.goal.x), formatDouble(setup.goal.y));
-  return fmt::format(R"cdl(/* mforge experiment: {title} */
-bindArch AuRA.urban;
-
-instBP<1,1> |The Wheels Binding Point| $BP from movement(
-  v<0,0> = ,
-  bound_to = base:DRIVE(
-        v<1,1> = FSA(
-            society[Start]<1,1>|Start| = [
-              Stop]<1,1>
-,
-            society[Go]<1,1>|Go| = [
-                %Goal_Location = {goal},
-{params}                %avoid_obstacle_safety_margin = {{0.5}}
-,
-              {assemblage}]<1,1>
-,
-            society[Done]<1,1>|Done| = [
-              Stop]<1,1>
-,
-            rules[Start]<1,1>|Start| = if [
-              Immediate]<1,1>|T0|
- goto Go,
-            rules[Go]<1,1>|Go| = if [
-                %Goal_Tolerance = {{{tol}}},
-                %Goal_Location = {goal}
-,
-              AtGoal]<1,1>|T1|
- goto Done)<1,1>|The State Machine|
-,
-        max_vel = {{0.5}},
-        base_vel = {{0.2}},
-        cautious_vel = {{0.05}},
-        cautious_mode = {{false}})<1,1>|The Wheel Actuator|
-);
-
-instBP<1,1> $R from vehicle(
-  bound_to = fieldRobot:DEFAULT_ROBOT(
-fieldRobot:[
-          $BP]
-)<1,1>|Individual Robot|
-);
-
-NoName:[
-[
-    $R]<1,1>|Group of Robots|
-]<1,1>
-)cdl",
-                     fmt::arg("title", title), fmt::arg("goal", goal), fmt::arg("params", go_parameters),
-                     fmt::arg("assemblage", assemblage), fmt::arg("tol", formatDouble(setup.goal_tolerance)));
+std::string missionCdl(const std::string& title, std::vector<std::pair<std::string, std::string>> parameters,
+                       const std::string& assemblage, const CbrSetup& setup) {
+  cdl::GoalMission m;
+  m.comment = "mforge experiment: " + title;
+  m.assemblage = assemblage;
+  m.goal_x = setup.goal.x;
+  m.goal_y = setup.goal.y;
+  m.tolerance = setup.goal_tolerance;
+  m.parameters = std::move(parameters);
+  m.parameters.emplace_back("avoid_obstacle_safety_margin", "0.5");
+  return cdl::goalMissionCdl(m);
 }
 
 Expected<runtime::Mission> loadMission(const std::string& text, const std::string& name) {
@@ -207,16 +167,16 @@ Expected<sim::World> cbrField(const CbrSetup& setup, double density, std::uint64
 }
 
 std::string cbrGotoMissionCdl(const StaticParams& p, const CbrSetup& setup) {
-  const std::string params = fmt::format(
-      "                %move_to_location_gain = {{{}}},\n                %wander_gain = {{{}}},\n"
-      "                %persistence = {{{}}},\n                %avoid_obstacle_gain = {{{}}},\n"
-      "                %avoid_obstacle_sphere = {{{}}},\n",
-      formatDouble(p.goal_gain), formatDouble(p.wander_gain), p.persistence, formatDouble(p.obstacle_gain),
-      formatDouble(p.sphere));
-  return missionCdl("GoTo with static parameters", params, "GoTo", setup);
+  return missionCdl("GoTo with static parameters",
+                    {{"move_to_location_gain", formatDouble(p.goal_gain)},
+                     {"wander_gain", formatDouble(p.wander_gain)},
+                     {"persistence", std::to_string(p.persistence)},
+                     {"avoid_obstacle_gain", formatDouble(p.obstacle_gain)},
+                     {"avoid_obstacle_sphere", formatDouble(p.sphere)}},
+                    "GoTo", setup);
 }
 
-std::string cbrCaseMissionCdl(const CbrSetup& setup) { return missionCdl("GoTo_CBR", "", "GoTo_CBR", setup); }
+std::string cbrCaseMissionCdl(const CbrSetup& setup) { return missionCdl("GoTo_CBR", {}, "GoTo_CBR", setup); }
 
 double tuningCost(const std::vector<RunOutcome>& runs, std::int64_t max_steps, double route_length) {
   if (runs.empty()) return 0;

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "mforge/cdlgen/frontend.hpp"
+#include "mforge/cdlgen/goal_mission.hpp"
 #include "mforge/experiments/svg_plot.hpp"
 #include "mforge/sim/field.hpp"
 #include "mforge/sim/run.hpp"
@@ -48,63 +49,18 @@ Expected<void> LmConfig::validate() const {
 std::string lmMissionCdl(const LmSeries& series, const LmConfig& config) {
   // bench/missions/goto.cdl and goto_lm.cdl: learning momentum's initial values (goal 1, obstacle 1,
   // sphere 1, margin 0.5) as GoTo's fixed gains, plus the series' wander gain; GoTo_LM starts there.
-  const std::string goal = fmt::format("{{{}, {}}}", formatDouble(config.goal.x), formatDouble(config.goal.y));
-  const std::string gains =
-      series.lm ? "                %move_to_goal_gain = {1.0},\n                %noise_gain = {0.0},\n"
-                : fmt::format("                %move_to_location_gain = {{1.0}},\n                %wander_gain = {{{}}},\n",
-                              formatDouble(series.wander_gain));
-  return fmt::format(R"cdl(/* mforge experiment lm: {name} */
-bindArch AuRA.urban;
-
-instBP<1,1> |The Wheels Binding Point| $BP from movement(
-  v<0,0> = ,
-  bound_to = base:DRIVE(
-        v<1,1> = FSA(
-            society[Start]<1,1>|Start| = [
-              Stop]<1,1>
-,
-            society[Go]<1,1>|Go| = [
-                %Goal_Location = {goal},
-{gains}                %avoid_obstacle_gain = {{1.0}},
-                %avoid_obstacle_sphere = {{1.0}},
-                %avoid_obstacle_safety_margin = {{0.5}}
-,
-              {assemblage}]<1,1>
-,
-            society[Done]<1,1>|Done| = [
-              Stop]<1,1>
-,
-            rules[Start]<1,1>|Start| = if [
-              Immediate]<1,1>|T0|
- goto Go,
-            rules[Go]<1,1>|Go| = if [
-                %Goal_Tolerance = {{{tol}}},
-                %Goal_Location = {goal}
-,
-              AtGoal]<1,1>|T1|
- goto Done)<1,1>|The State Machine|
-,
-        max_vel = {{0.5}},
-        base_vel = {{0.2}},
-        cautious_vel = {{0.05}},
-        cautious_mode = {{false}})<1,1>|The Wheel Actuator|
-);
-
-instBP<1,1> $R from vehicle(
-  bound_to = fieldRobot:DEFAULT_ROBOT(
-fieldRobot:[
-          $BP]
-)<1,1>|Individual Robot|
-);
-
-NoName:[
-[
-    $R]<1,1>|Group of Robots|
-]<1,1>
-)cdl",
-                     fmt::arg("name", series.name), fmt::arg("goal", goal), fmt::arg("gains", gains),
-                     fmt::arg("assemblage", series.lm ? "GoTo_LM" : "GoTo"),
-                     fmt::arg("tol", formatDouble(config.goal_tolerance)));
+  cdl::GoalMission m;
+  m.comment = "mforge experiment lm: " + series.name;
+  m.assemblage = series.lm ? "GoTo_LM" : "GoTo";
+  m.goal_x = config.goal.x;
+  m.goal_y = config.goal.y;
+  m.tolerance = config.goal_tolerance;
+  if (series.lm) m.parameters = {{"move_to_goal_gain", "1.0"}, {"noise_gain", "0.0"}};
+  else m.parameters = {{"move_to_location_gain", "1.0"}, {"wander_gain", formatDouble(series.wander_gain)}};
+  m.parameters.insert(m.parameters.end(), {{"avoid_obstacle_gain", "1.0"},
+                                           {"avoid_obstacle_sphere", "1.0"},
+                                           {"avoid_obstacle_safety_margin", "0.5"}});
+  return cdl::goalMissionCdl(m);
 }
 
 namespace {
