@@ -466,17 +466,21 @@ Expected<void> CbrExpConfig::validate() const {
   return {};
 }
 
+Expected<BuiltLibrary> givenOrBuiltLibrary(const std::optional<casebase::CaseLibrary>& given, const CbrSetup& setup,
+                                           const LibraryConfig& config, const Progress& progress, bool& built) {
+  built = !given;
+  if (!given) return buildCbrLibrary(setup, config, progress);
+  BuiltLibrary out;
+  out.library = *given;
+  return out;
+}
+
 Expected<CbrExpResult> runCbrExperiment(const CbrExpConfig& config) {
   if (auto v = config.validate(); !v) return v.error();
   CbrExpResult result;
-  if (config.cases) {
-    result.library.library = *config.cases;
-  } else {
-    auto built = buildCbrLibrary(config.setup, config.library, config.progress);
-    if (!built) return built.error();
-    result.library = std::move(*built);
-    result.built = true;
-  }
+  auto library = givenOrBuiltLibrary(config.cases, config.setup, config.library, config.progress, result.built);
+  if (!library) return library.error();
+  result.library = std::move(*library);
   std::vector<const casebase::CaseLibrary*> libraries = {&result.library.library};
   result.system_names = {config.cases ? "CBR (" + config.cases_name + ")" : "CBR (ours)"};
   for (const auto& [name, lib] : config.others) {

@@ -85,14 +85,9 @@ Expected<sim::World> hospitalWorld(const HospitalConfig& config, std::uint64_t s
 Expected<HospitalResult> runHospital(const HospitalConfig& config) {
   if (auto v = config.validate(); !v) return v.error();
   HospitalResult result;
-  if (config.cases) {
-    result.library.library = *config.cases;
-  } else {
-    auto built = buildCbrLibrary(config.setup, config.library, config.progress);
-    if (!built) return built.error();
-    result.library = std::move(*built);
-    result.built = true;
-  }
+  auto library = givenOrBuiltLibrary(config.cases, config.setup, config.library, config.progress, result.built);
+  if (!library) return library.error();
+  result.library = std::move(*library);
   std::vector<sim::World> train, test;
   std::vector<std::uint64_t> train_seeds;
   for (int k = 0; k < config.train_worlds; ++k) {

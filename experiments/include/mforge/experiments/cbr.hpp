@@ -137,6 +137,10 @@ struct BuiltLibrary {
 // (the runtime then adapts a case's outputs by small random steps only).
 Expected<BuiltLibrary> buildCbrLibrary(const CbrSetup& setup, const LibraryConfig& config, const Progress& progress);
 
+// `given` when there is one (--cases), else ours from buildCbrLibrary; `built` says which.
+Expected<BuiltLibrary> givenOrBuiltLibrary(const std::optional<casebase::CaseLibrary>& given, const CbrSetup& setup,
+                                           const LibraryConfig& config, const Progress& progress, bool& built);
+
 // Runs GoTo_CBR with `library` (or GoTo with `params`) on each world with the matching run seed.
 Expected<std::vector<RunOutcome>> runCbrSystem(const casebase::CaseLibrary& library, const std::vector<sim::World>& worlds,
                                                const std::vector<std::uint64_t>& seeds, const CbrSetup& setup);
