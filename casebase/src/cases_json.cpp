@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "mforge/support/json.hpp"
+
 #include "mforge/casebase/case_library.hpp"
 
 namespace mforge::casebase {
@@ -145,24 +147,9 @@ Case readCase(const Ctx& ctx, const json& j, const std::string& path) {
 }  // namespace
 
 Expected<CaseLibrary> readCasesJson(std::string_view text, const std::string& file) {
-  json j;
-  try {
-    j = json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& e) {
-    int line = 1, col = 1;
-    for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
-      if (text[i] == '\n') {
-        ++line;
-        col = 1;
-      } else {
-        ++col;
-      }
-    }
-    std::string what = e.what();
-    auto colon = what.find(": ");
-    return badInput(SourceLocation{file, line, col},
-                    "invalid JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)));
-  }
+  auto parsed = parseJsonDocument(text, file);
+  if (!parsed) return parsed.error();
+  const json& j = *parsed;
   try {
     Ctx ctx{file};
     if (!j.is_object()) ctx.fail("(root)", "expected an object");

@@ -12,6 +12,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "mforge/support/json.hpp"
+
 #include "io_detail.hpp"
 #include "mforge/pomdp/io.hpp"
 #include "mforge/support/format.hpp"
@@ -95,17 +97,9 @@ class JsonReader {
   JsonReader(std::string_view text, const std::string& file) : text_(text), file_(file) {}
 
   Model run() {
-    nlohmann::json doc;
-    try {
-      doc = nlohmann::json::parse(text_.begin(), text_.end());
-    } catch (const nlohmann::json::parse_error& e) {
-      auto [line, col] = lineCol(e.byte);
-      std::string what = e.what();
-      // nlohmann's text is "[json.exception.parse_error.101] parse error at line 1, column 2: ..."
-      auto colon = what.find(": ");
-      std::string detail = colon == std::string::npos ? what : what.substr(colon + 2);
-      throw InputError{badInput(SourceLocation{file_, line, col}, "invalid JSON: " + detail)};
-    }
+    auto parsed = parseJsonDocument(text_, file_);
+    if (!parsed) throw InputError{parsed.error()};
+    const nlohmann::json& doc = *parsed;
     if (!doc.is_object()) fail("", "the top level must be an object");
     const auto& fmt_field = member(doc, "format", "");
     if (!fmt_field.is_string() || fmt_field.get<std::string>() != "mforge-pomdp") {
@@ -170,21 +164,6 @@ class JsonReader {
   }
 
  private:
-  std::pair<int, int> lineCol(std::size_t byte) const {
-    // nlohmann reports the 1-based position of the last character read.
-    std::size_t end = std::min(byte == 0 ? 0 : byte - 1, text_.size());
-    int line = 1, col = 1;
-    for (std::size_t i = 0; i < end; ++i) {
-      if (text_[i] == '\n') {
-        ++line;
-        col = 1;
-      } else {
-        ++col;
-      }
-    }
-    return {line, col};
-  }
-
   [[noreturn]] void fail(const std::string& path, std::string message) const {
     std::string msg = path.empty() ? std::move(message) : fmt::format("{}: {}", path, message);
     throw InputError{badInput(SourceLocation{file_, 0, 0}, std::move(msg))};

@@ -7,6 +7,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "mforge/support/json.hpp"
+
 #include "mforge/support/files.hpp"
 #include "mforge/support/format.hpp"
 
@@ -235,8 +237,9 @@ Expected<std::pair<std::vector<int>, Eigen::MatrixXd>> readAlpha(std::string_vie
 }
 
 Expected<PolicyGraph> readPolicyJson(std::string_view text, const std::string& filename, const Model& model) {
-  nlohmann::json j = nlohmann::json::parse(text.begin(), text.end(), nullptr, false);
-  if (j.is_discarded()) return badInput({filename, 1, 1}, "policy file is not valid JSON");
+  auto parsed = parseJsonDocument(text, filename);
+  if (!parsed) return parsed.error();
+  const nlohmann::json& j = *parsed;
   SourceLocation at{filename, 0, 0};
   if (!j.is_object() || j.value("format", "") != "mforge-policy") return badInput(at, "not an mforge policy (\"format\": \"mforge-policy\" expected)");
   if (j.value("version", 0) != 1) return badInput(at, "unsupported policy version (1 expected)");

@@ -9,6 +9,8 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "mforge/support/json.hpp"
+
 namespace mforge::rltrain {
 
 namespace {
@@ -33,19 +35,9 @@ Expected<std::vector<sim::QTable>> readQTableFile(const std::string& path) {
     }
   }
   std::fclose(f);
-  nlohmann::json j;
-  try {
-    j = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    int line = 1, col = 1;
-    for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
-      if (text[i] == '\n') { ++line; col = 1; } else { ++col; }
-    }
-    std::string what = e.what();
-    auto colon = what.find(": ");
-    return Error{ErrorCode::kBadInput, "invalid JSON: " + (colon == std::string::npos ? what : what.substr(colon + 2)),
-                 SourceLocation{path, line, col}};
-  }
+  auto parsed = parseJsonDocument(text, path);
+  if (!parsed) return parsed.error();
+  const nlohmann::json& j = *parsed;
   auto bad = [&](const std::string& m) { return Error{ErrorCode::kBadInput, m, SourceLocation{path, 1, 1}}; };
   if (!j.is_object() || j.value("format", "") != "mforge-qtable")
     return bad("not an mforge Q-table (\"format\": \"mforge-qtable\" expected)");

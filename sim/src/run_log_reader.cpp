@@ -54,7 +54,9 @@ class LineParser {
     line_ = line_no;
     if (auto e = parser_.iterate(begin, len, capacity).get(doc_)) {
       if (e == simdjson::EMPTY) failAt(begin, "empty line (every line of a run log is one JSON object)");
-      failJson(e, "the line");
+      // The document did not start (stage 1 failed: an unclosed string, a bad character, ...), so it
+      // has no position to report: name the line.
+      failAt(begin, fmt::format("invalid JSON in the line: {}", simdjson::error_message(e)));
     }
     if (auto e = doc_.get_object().get(obj_)) {
       // simdjson checks at the root that the line's last token closes the object it opens.

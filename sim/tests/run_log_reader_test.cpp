@@ -530,6 +530,17 @@ TEST(RunLogReaderMalformed, TruncatedRecordIsInvalidJson) {
   EXPECT_EQ(r.steps_read, 1);
 }
 
+// Lines simdjson rejects before it starts iterating (stage 1: an unclosed string, a control or
+// non-UTF-8 byte) have no position inside the document: the error names the line, at column 1,
+// whether it is the first line or a later one.
+TEST(RunLogReaderMalformed, LinesTheParserCannotStartAreErrorsNotCrashes) {
+  ValidLines v = validLines();
+  expectRejected("{\"bad\n", "unclosed_first.jsonl", 1, 1, "invalid JSON in the line");
+  expectRejected(v.header + "\n" + "{\"type\":\"step\",\"x\":\"open\n" + v.footer + "\n", "unclosed_later.jsonl", 2, 1,
+                 "invalid JSON in the line");
+  expectRejected(v.header + "\n" + "{\"type\":\"st\xff\xfe\"}\n", "not_utf8.jsonl", 2, 1, "invalid JSON in the line");
+}
+
 TEST(RunLogReaderMalformed, MissingFooter) {
   ValidLines v = validLines();
   expectRejected(v.header + "\n" + v.step + "\n", "nofooter.jsonl", 3, 1, "without a footer");
