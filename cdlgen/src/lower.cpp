@@ -626,6 +626,7 @@ class Lowerer {
         } else if (v.kind != Expr::Kind::kEmpty) {
           Behavior b = resolve(v, depth + 1);
           m.agent = std::move(b.entity);
+          m.defined_in = std::move(b.defined_in);
           m.label = std::move(b.label);
           m.parameters = std::move(b.params);
         }

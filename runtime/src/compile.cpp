@@ -595,6 +595,7 @@ bool Compiler::qlearn(const Coordinator& c, int& behavior) {
     context_ = saved + "QLEARN trigger [" + m->index + "]: ";
     Rule r;
     r.trigger = m->agent;
+    r.defined_in = m->defined_in;  // the library's wiring and defaults (urban or ours), as for a rule
     r.parameters = m->parameters;
     int root = -1;
     if (!trigger(r, root)) return false;
@@ -615,6 +616,7 @@ bool Compiler::qlearn(const Coordinator& c, int& behavior) {
     State s;
     s.name = m->index;
     s.assemblage = m->agent;
+    s.defined_in = m->defined_in;  // as for a state
     s.parameters = m->parameters;
     int mb = -1;
     if (!state(s, mb)) return false;

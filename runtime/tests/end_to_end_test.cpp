@@ -10,6 +10,7 @@
 
 #include "mforge/cdlgen/frontend.hpp"
 #include "mforge/runtime/executor.hpp"
+#include "../../tests/test_missions.hpp"
 #include "test_util.hpp"
 
 namespace mforge::runtime {
@@ -120,6 +121,47 @@ TEST(RuntimeEndToEnd, PatrolCarWithMissionLabsUrbanLibrary) {
   EXPECT_EQ(tr.states[3], "$AN_424");
   EXPECT_EQ(tr.states[4], "$AN_396");
   EXPECT_GT(tr.closest_to_obstacle, 0.0);
+}
+
+// QLEARN's triggers and society members carry their library entity like states and rules do: with
+// MissionLab's libraries the shared QLEARN mission's GoTo members are agents.AuRA.urban's (avoid gain
+// 0.03, sphere 1.5) and its AtGoal inputs urban's (tolerance 1.0); with ours, agents.gen's.
+TEST(RuntimeEndToEnd, QLearnMembersTakeTheirLibrarysWiring) {
+  std::string lib = std::string(MFORGE_SHARED_DIR) + "/missionlab/lib";
+  if (!std::filesystem::exists(lib)) GTEST_SKIP() << "no MissionLab corpus";
+  auto urbanAvoid = [](const Program& prog) {
+    for (const SchemaNode& n : prog.schemas)
+      if (n.kind == SchemaKind::kAvoidObstacles && n.weight == 0.03 && n.a == 1.5) return true;
+    return false;
+  };
+  cdl::LibraryOptions opts;
+  opts.dirs.push_back(lib);
+  auto theirs = cdl::loadMissionText(mforge::testing::kQlearnMission, "q.cdl", opts);
+  ASSERT_TRUE(theirs.ok()) << theirs.error().str();
+  const Coordinator& q = theirs->mission.robots[0].outputs[0].controller.coordinator.at(0);
+  int society = 0, triggers = 0;
+  for (const CoordinatorMember& m : q.members) {
+    if (m.list == "society") {
+      EXPECT_EQ(m.defined_in, "agents.AuRA.urban:GoTo");
+      ++society;
+    }
+    if (m.list == "triggers") {
+      EXPECT_EQ(m.defined_in, "agents.AuRA.urban:AtGoal");
+      ++triggers;
+    }
+  }
+  EXPECT_EQ(society, 2);
+  EXPECT_EQ(triggers, 2);
+  Program prog;
+  LoadError err;
+  ASSERT_TRUE(compile(theirs->mission, 0, prog, err)) << err.message;
+  EXPECT_TRUE(urbanAvoid(prog));
+
+  auto ours = cdl::loadMissionText(mforge::testing::kQlearnMission, "q.cdl");
+  ASSERT_TRUE(ours.ok()) << ours.error().str();
+  Program ours_prog;
+  ASSERT_TRUE(compile(ours->mission, 0, ours_prog, err)) << err.message;
+  EXPECT_FALSE(urbanAvoid(ours_prog));
 }
 
 // Every MissionLab demo the front end lowers with our library: each robot either compiles or gets a

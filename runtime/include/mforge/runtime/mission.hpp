@@ -142,6 +142,7 @@ struct CoordinatorMember {
   std::string list;          // "members", "triggers", "society", "reinforcers"
   std::string index;         // "A", "$AN_1507"
   std::string agent;         // library entity or agent class of the member ("MoveToGoal", "IS_AN_OBJECT")
+  std::string defined_in;    // library entity that defined it ("agents.AuRA.urban:GoTo"), "" for a class
   std::string label;         // its |label|
   double weight = 1.0;       // COOP weight[index] (1.0 when not given)
   std::vector<Parameter> parameters;  // the member's resolved overrides
@@ -391,8 +392,8 @@ inline bool operator==(const Fsa& a, const Fsa& b) {
 }
 
 inline bool operator==(const CoordinatorMember& a, const CoordinatorMember& b) {
-  return a.list == b.list && a.index == b.index && a.agent == b.agent && a.label == b.label &&
-         a.weight == b.weight && a.parameters == b.parameters;
+  return a.list == b.list && a.index == b.index && a.agent == b.agent && a.defined_in == b.defined_in &&
+         a.label == b.label && a.weight == b.weight && a.parameters == b.parameters;
 }
 
 inline bool operator==(const Coordinator& a, const Coordinator& b) {
