@@ -37,3 +37,23 @@ echo
 echo "== mforge verify $OUT/room_clearing.cdl"
 "$MFORGE" verify "$OUT/room_clearing.cdl"
 echo "mission: $OUT/room_clearing.cdl (committed copy: examples/room_clearing/room_clearing.cdl)"
+echo
+# The simulator and the robot program, on the intercept example (examples/intercept/README.md). The
+# room-clearing mission above listens with DetectSound, which the runtime does not implement yet.
+INTERCEPT=examples/intercept
+echo "== mforge run $INTERCEPT/intercept_fsa.cdl (a slow robot intercepts a target driving along a road)"
+"$MFORGE" run "$INTERCEPT/intercept_fsa.cdl" --world "$INTERCEPT/intercept.ovl" --seed 1 --max-steps 300 \
+  --svg "$OUT/intercept.svg" --log "$OUT/intercept.jsonl" --record-io "$OUT/intercept_io"
+echo "picture: $OUT/intercept.svg; run log: $OUT/intercept.jsonl"
+echo
+echo "== mforge runtime emit: the same mission as a dependency-free robot program ($OUT/intercept_robot)"
+rm -rf "$OUT/intercept_robot"
+"$MFORGE" runtime emit "$INTERCEPT/intercept_fsa.cdl" -o "$OUT/intercept_robot"
+make -s -C "$OUT/intercept_robot"
+"$OUT/intercept_robot/mission" < "$OUT/intercept_io/hunter/sensors.txt" > "$OUT/intercept_io/replayed.txt"
+if cmp -s "$OUT/intercept_io/replayed.txt" "$OUT/intercept_io/hunter/commands.txt"; then
+  echo "the robot program replays the simulator's sensor stream to the same commands, byte for byte"
+else
+  echo "the robot program's commands differ from the simulator's" >&2
+  exit 1
+fi
