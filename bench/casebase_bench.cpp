@@ -26,6 +26,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "throughput.hpp"
 #include "mforge/casebase/train.hpp"
 #include "mforge/runtime/cbr.hpp"
 #include "mforge/sim/field.hpp"
@@ -126,22 +127,12 @@ int generate(const Options& o) {
   return 0;
 }
 
-struct Timer {
-  std::clock_t cpu = std::clock();
-  std::chrono::steady_clock::time_point wall = std::chrono::steady_clock::now();
-  double cpuS() const { return static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC; }
-  double wallS() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall).count(); }
-};
-
-void report(const char* pass, long records, const Timer& t) {
-  double cpu = t.cpuS(), wall = t.wallS();
-  std::printf("%-9s %10ld records  wall %7.3f s  cpu %7.3f s  %6.3f M records/s (wall)  %6.3f M records/s per core (cpu)\n",
-              pass, records, wall, cpu, records / wall / 1e6, records / cpu / 1e6);
-}
+using bench::PassTimer;
+using bench::reportThroughput;
 
 // Passes read and features: the reader's loop, with or without the runtime's feature extraction.
 int readPass(const Options& o, bool features) {
-  Timer t;
+  PassTimer t;
   auto reader = sim::RunLogReader::open(o.path);
   if (!reader) {
     std::fprintf(stderr, "%s\n", reader.error().str().c_str());
@@ -175,20 +166,20 @@ int readPass(const Options& o, bool features) {
                      obstacles, n, 1000.0);
     sink += situation.traversability()[0];
   }
-  report(features ? "features" : "read", records, t);
+  reportThroughput(features ? "features" : "read", records, t);
   if (!features) std::printf("          -> %.2f obstacles per record\n", records ? static_cast<double>(seen) / records : 0.0);
   if (sink == 42.0) std::printf(" ");  // keeps the loop's work observable
   return 0;
 }
 
 int trainPass(const Options& o) {
-  Timer t;
+  PassTimer t;
   casebase::CaseTrainer trainer(trainOptions(o), casebase::CaseLibrary{});
   if (auto r = trainer.trainLog(o.path); !r) {
     std::fprintf(stderr, "%s\n", r.error().str().c_str());
     return 3;
   }
-  report("train", static_cast<long>(trainer.stats().records), t);
+  reportThroughput("train", static_cast<long>(trainer.stats().records), t);
   std::printf("          -> %zu cases, %lld episodes, %lld created, %lld forgotten\n", trainer.cases().size(),
               static_cast<long long>(trainer.stats().episodes), static_cast<long long>(trainer.stats().created),
               static_cast<long long>(trainer.stats().forgotten));
@@ -241,7 +232,7 @@ int memoryPass(const Options& o) {
   const long n = static_cast<long>(recs.size());
   double sink = 0.0;
   {
-    Timer t;
+    PassTimer t;
     runtime::CbrSituation situation;
     situation.configure(cbrConfig(o));
     for (const MemRecord& r : recs) {
@@ -250,10 +241,10 @@ int memoryPass(const Options& o) {
                        static_cast<int>(r.count), 1000.0);
       sink += situation.traversability()[0];
     }
-    report("mem-feat", n, t);
+    reportThroughput("mem-feat", n, t);
   }
   {
-    Timer t;
+    PassTimer t;
     casebase::CaseTrainer trainer(trainOptions(o), casebase::CaseLibrary{});
     trainer.beginRun(static_cast<int>(reader->header().robots.size()));
     for (const MemRecord& r : recs) {
@@ -261,7 +252,7 @@ int memoryPass(const Options& o) {
       else trainer.record(r.robot, r.position, r.heading, r.goal, obs.data() + r.first, static_cast<int>(r.count));
     }
     trainer.endRun();
-    report("mem-train", n, t);
+    reportThroughput("mem-train", n, t);
     sink += static_cast<double>(trainer.cases().size());
   }
   if (sink == 42.0) std::printf(" ");
@@ -287,7 +278,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   if (!o.reuse || !std::ifstream(o.path)) {
-    Timer t;
+    PassTimer t;
     if (int rc = generate(o)) return rc;
     std::printf("generated %s (%ld records) in %.1f s\n", o.path.c_str(), o.records, t.wallS());
   }

@@ -20,6 +20,7 @@
 #include <CLI/CLI.hpp>
 
 #include "../tests/test_missions.hpp"
+#include "throughput.hpp"
 #include "mforge/cdlgen/frontend.hpp"
 #include "mforge/rltrain/qlearn.hpp"
 #include "mforge/sim/run.hpp"
@@ -64,22 +65,11 @@ int generate(const Options& o) {
   return 0;
 }
 
-struct Timer {
-  std::clock_t cpu = std::clock();
-  std::chrono::steady_clock::time_point wall = std::chrono::steady_clock::now();
-  double cpuS() const { return static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC; }
-  double wallS() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall).count(); }
-};
-
-void report(const char* pass, long records, const Timer& t) {
-  double cpu = t.cpuS(), wall = t.wallS();
-  std::printf("%-7s %10ld records  wall %7.3f s  cpu %7.3f s  %6.3f M records/s (wall)  "
-              "%6.3f M records/s per core (cpu)\n",
-              pass, records, wall, cpu, records / wall / 1e6, records / cpu / 1e6);
-}
+using bench::PassTimer;
+using bench::reportThroughput;
 
 int readPass(const Options& o, sim::RunLogFields fields) {
-  Timer t;
+  PassTimer t;
   sim::RunLogReaderOptions ro;
   ro.fields = fields;
   auto reader = sim::RunLogReader::open(o.path, ro);
@@ -101,7 +91,7 @@ int readPass(const Options& o, sim::RunLogFields fields) {
     decisions += static_cast<long>(step.q.size());
     sink += step.t + static_cast<double>(step.q.size());
   }
-  report(fields == sim::RunLogFields::kAll ? "read" : "read-q", records, t);
+  reportThroughput(fields == sim::RunLogFields::kAll ? "read" : "read-q", records, t);
   if (fields == sim::RunLogFields::kAll)
     std::printf("        -> %.1f bytes and %.3f decisions per record\n",
                 static_cast<double>(reader->bytesRead()) / static_cast<double>(records),
@@ -111,7 +101,7 @@ int readPass(const Options& o, sim::RunLogFields fields) {
 }
 
 int trainPass(const Options& o) {
-  Timer t;
+  PassTimer t;
   rltrain::QOfflineOptions q;
   q.sweeps = o.sweeps;
   auto r = rltrain::trainQOffline({o.path}, q);
@@ -119,7 +109,7 @@ int trainPass(const Options& o) {
     std::fprintf(stderr, "%s\n", r.error().str().c_str());
     return 3;
   }
-  report("train", static_cast<long>(r->records), t);
+  reportThroughput("train", static_cast<long>(r->records), t);
   std::printf("        -> %lld transitions, %d sweeps, max |dQ| of the last sweep %.3g\n",
               static_cast<long long>(r->transitions), r->sweeps, r->sweep_delta.back());
   return 0;
@@ -137,7 +127,7 @@ int main(int argc, char** argv) {
   app.add_flag("--keep", o.keep, "Keep the log afterwards");
   CLI11_PARSE(app, argc, argv);
   if (!o.reuse || !std::filesystem::exists(o.path)) {
-    Timer t;
+    PassTimer t;
     if (int rc = generate(o)) return rc;
     std::printf("generated %s: %ld records, %.1f MB in %.1f s\n", o.path.c_str(), o.records,
                 static_cast<double>(std::filesystem::file_size(o.path)) / 1e6, t.wallS());
