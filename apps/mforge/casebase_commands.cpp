@@ -283,8 +283,7 @@ int runEval(const EvalArgs& a) {
     if (!w) return fail(w.error());
     fixed = std::move(*w);
   }
-  cdl::LibraryOptions libs;
-  if (const char* env = std::getenv("MFORGE_CDL_LIB"); env && *env) libs.dirs.push_back(env);
+  const cdl::LibraryOptions libs = cdlLibraries({});
 
   struct RunRow {
     std::uint64_t seed;

@@ -30,20 +30,6 @@ void addLibOption(CLI::App* cmd, CdlArgs& a) {
                   "built-in library; repeatable, searched in order. Default: $MFORGE_CDL_LIB if set.");
 }
 
-cdl::LibraryOptions libraryOptions(const CdlArgs& a) {
-  cdl::LibraryOptions o;
-  o.dirs = a.libs;
-  if (o.dirs.empty())
-    if (const char* env = std::getenv("MFORGE_CDL_LIB"); env && *env) o.dirs.push_back(env);
-  return o;
-}
-
-void printWarnings(const std::vector<cdl::Warning>& warnings, const std::string& mission_file) {
-  // Library oddities are MissionLab's, not the user's: only the mission's own warnings are shown.
-  for (const cdl::Warning& w : warnings)
-    if (w.where.file == mission_file) std::fprintf(stderr, "%s\n", w.str().c_str());
-}
-
 nlohmann::ordered_json fsaJson(const runtime::Fsa& f) {
   nlohmann::ordered_json j;
   j["name"] = f.name;
@@ -87,9 +73,8 @@ int countStates(const runtime::Fsa& f) {
 
 int runCheck(const CdlArgs& a) {
   preferHugePageHeap();
-  auto loaded = cdl::loadMissionFile(a.file, libraryOptions(a));
+  auto loaded = loadMission(a.file, a.libs);
   if (!loaded) return fail(loaded.error());
-  printWarnings(loaded->warnings, a.file);
   const runtime::Mission& m = loaded->mission;
   std::vector<const runtime::Fsa*> fsas = m.allFsas();
   int states = 0, rules = 0;
@@ -162,9 +147,8 @@ int runCheck(const CdlArgs& a) {
 }
 
 int runFmt(const CdlArgs& a) {
-  auto loaded = cdl::loadMissionFile(a.file, libraryOptions(a));
+  auto loaded = loadMission(a.file, a.libs);
   if (!loaded) return fail(loaded.error());
-  printWarnings(loaded->warnings, a.file);
   cdl::WriteOptions wo;
   wo.header_name = std::filesystem::path(a.file).filename().string();
   std::string text = cdl::writeCdl(loaded->mission, wo);
@@ -173,9 +157,8 @@ int runFmt(const CdlArgs& a) {
 }
 
 int runDot(const CdlArgs& a) {
-  auto loaded = cdl::loadMissionFile(a.file, libraryOptions(a));
+  auto loaded = loadMission(a.file, a.libs);
   if (!loaded) return fail(loaded.error());
-  printWarnings(loaded->warnings, a.file);
   std::string dot = cdl::toDot(loaded->mission);
   std::string ext = std::filesystem::path(a.out).extension().string();
   if (ext == ".dot") {
@@ -203,6 +186,22 @@ int runDot(const CdlArgs& a) {
 }
 
 }  // namespace
+
+cdl::LibraryOptions cdlLibraries(const std::vector<std::string>& lib_dirs) {
+  cdl::LibraryOptions o;
+  o.dirs = lib_dirs;
+  if (o.dirs.empty())
+    if (const char* env = std::getenv("MFORGE_CDL_LIB"); env && *env) o.dirs.push_back(env);
+  return o;
+}
+
+Expected<cdl::LoadedMission> loadMission(const std::string& path, const std::vector<std::string>& lib_dirs) {
+  auto loaded = cdl::loadMissionFile(path, cdlLibraries(lib_dirs));
+  if (loaded)
+    for (const cdl::Warning& w : loaded->warnings)
+      if (w.where.file == path) std::fprintf(stderr, "%s\n", w.str().c_str());
+  return loaded;
+}
 
 void registerCdlCommands(CLI::App& app, Dispatcher& dispatcher) {
   CLI::App* cdl = app.add_subcommand("cdl", "CDL missions: check, format, draw");

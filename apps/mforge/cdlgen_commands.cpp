@@ -35,9 +35,7 @@ int runCdlgen(const CdlgenArgs& a) {
   if (!binding) return fail(binding.error());
 
   cdl::GenerateOptions options;
-  options.libraries.dirs = a.libs;
-  if (options.libraries.dirs.empty())
-    if (const char* env = std::getenv("MFORGE_CDL_LIB"); env && *env) options.libraries.dirs.push_back(env);
+  options.libraries = cdlLibraries(a.libs);
   options.robot_name = a.robot;
   options.header_name = std::filesystem::path(a.out).filename().string();
   auto result = cdl::generateMission(model.value(), graph.value(), binding.value(), options);

@@ -9,6 +9,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include "mforge/cdlgen/frontend.hpp"
 #include "mforge/runtime/program.hpp"
 #include "mforge/sim/run.hpp"
 #include "mforge/support/error.hpp"
@@ -46,6 +47,14 @@ Expected<void> writeArtifact(const std::string& path, const std::string& content
 Expected<std::optional<std::vector<runtime::CbrCase>>> loadCaseLibraryFor(const std::string& cases, const std::string& mission_path,
                                                                           const runtime::Mission& mission, int num_regions);
 
+
+// The CDL libraries of a verb: its --lib directories, else $MFORGE_CDL_LIB when set, else the
+// built-in library (cdl_commands.cpp).
+cdl::LibraryOptions cdlLibraries(const std::vector<std::string>& lib_dirs);
+
+// Reads and lowers a mission with cdlLibraries(lib_dirs), printing the mission's own warnings on
+// stderr (library oddities are MissionLab's, not the user's, and are not shown).
+Expected<cdl::LoadedMission> loadMission(const std::string& path, const std::vector<std::string>& lib_dirs);
 
 // Reads a world (.ovl, docs/formats/world.md) with the simulator's reader, printing its warnings
 // (ignored items) on stderr as `file:line:col: warning: ...`. Every verb that takes --world uses it

@@ -237,11 +237,7 @@ int runQOnline(const QArgs& a) {
   if (!init) return fail(init.error());
   o.init = std::move(*init);
 
-  cdl::LibraryOptions libs;
-  libs.dirs = a.libs;
-  if (libs.dirs.empty())
-    if (const char* env = std::getenv("MFORGE_CDL_LIB"); env && *env) libs.dirs.push_back(env);
-  auto loaded = cdl::loadMissionFile(a.mission, libs);
+  auto loaded = loadMission(a.mission, a.libs);
   if (!loaded) return fail(loaded.error());
   auto cases = loadCaseLibraryFor("", a.mission, loaded->mission, o.run.cbr.features.num_regions);
   if (!cases) return fail(cases.error());

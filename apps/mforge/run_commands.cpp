@@ -128,15 +128,9 @@ int runRun(const RunArgs& a) {
   }
   if (auto v = o.validate(); !v) return fail(v.error());
 
-  cdl::LibraryOptions libs;
-  libs.dirs = a.libs;
-  if (libs.dirs.empty())
-    if (const char* env = std::getenv("MFORGE_CDL_LIB"); env && *env) libs.dirs.push_back(env);
-  auto loaded = cdl::loadMissionFile(a.mission, libs);
+  auto loaded = loadMission(a.mission, a.libs);
   if (!loaded) return fail(loaded.error());
   if (auto c = loadCases(a, loaded->mission, o); !c) return fail(c.error());
-  for (const cdl::Warning& w : loaded->warnings)
-    if (w.where.file == a.mission) std::fprintf(stderr, "%s\n", w.str().c_str());
 
   auto world = loadWorld(a.world);
   if (!world) return fail(world.error());

@@ -31,14 +31,8 @@ struct EmitArgs {
 };
 
 int runEmit(const EmitArgs& a) {
-  cdl::LibraryOptions libs;
-  libs.dirs = a.libs;
-  if (libs.dirs.empty())
-    if (const char* env = std::getenv("MFORGE_CDL_LIB"); env && *env) libs.dirs.push_back(env);
-  auto loaded = cdl::loadMissionFile(a.mission, libs);
+  auto loaded = loadMission(a.mission, a.libs);
   if (!loaded) return fail(loaded.error());
-  for (const cdl::Warning& w : loaded->warnings)
-    if (w.where.file == a.mission) std::fprintf(stderr, "%s\n", w.str().c_str());
   const runtime::Mission& mission = loaded->mission;
   if (mission.robots.empty()) return fail(badInput({a.mission, 0, 0}, "the mission has no robot to emit"));
 

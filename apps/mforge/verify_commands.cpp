@@ -87,9 +87,7 @@ int runVerify(const VerifyArgs& a) {
   if (a.fix != !a.out.empty())
     return fail(Error{ErrorCode::kUsage, "--fix and -o go together: --fix -o OUT.cdl", {}});
   verify::VerifyRequest req;
-  req.libraries.dirs = a.libs;
-  if (req.libraries.dirs.empty())
-    if (const char* env = std::getenv("MFORGE_CDL_LIB"); env && *env) req.libraries.dirs.push_back(env);
+  req.libraries = cdlLibraries(a.libs);
   req.recurrent = a.recurrent;
   std::optional<sim::World> world;
   if (!a.world.empty()) {
