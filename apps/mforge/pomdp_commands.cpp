@@ -114,7 +114,11 @@ int runSolve(const SolveArgs& args) {
                  p.alpha_vectors, p.belief_points, static_cast<long long>(p.backups));
   };
   auto sol = solve(m, opt, progress);
-  if (!sol) return fail(Error{sol.error().code, sol.error().message, SourceLocation{args.model, 0, 0}});
+  if (!sol) {
+    Error e = sol.error();
+    if (e.where.file.empty()) e.where = SourceLocation{args.model, 0, 0};
+    return fail(e);
+  }
   const SolverSummary& sum = sol->summary;
 
   ImproveOptions io;

@@ -23,7 +23,8 @@ Case defaultCase(int id, int regions) {
   return c;
 }
 
-Expected<void> validate(const CaseLibrary& lib, const std::string& file) {
+Expected<void> validate(const CaseLibrary& lib, const std::string& file,
+                        const std::function<SourceLocation(std::size_t)>& case_at) {
   auto bad = [&](std::string m) { return badInput(SourceLocation{file, 0, 0}, std::move(m)); };
   if (lib.cases.size() > static_cast<std::size_t>(kMaxCases))
     return bad(fmt::format("more than {} cases", kMaxCases));
@@ -34,26 +35,29 @@ Expected<void> validate(const CaseLibrary& lib, const std::string& file) {
   for (std::size_t i = 0; i < lib.cases.size(); ++i) {
     const Case& c = lib.cases[i];
     std::string where = fmt::format("case {} (ID {})", i + 1, c.id);
-    if (!ids.insert(c.id).second) return bad(fmt::format("{}: the ID is used twice", where));
-    if (c.id < 0) return bad(where + ": the ID must not be negative");
+    auto bad_case = [&](std::string m) {
+      return badInput(case_at ? case_at(i) : SourceLocation{file, 0, 0}, std::move(m));
+    };
+    if (!ids.insert(c.id).second) return bad_case(fmt::format("{}: the ID is used twice", where));
+    if (c.id < 0) return bad_case(where + ": the ID must not be negative");
     if (c.name.empty() || c.name.find_first_of(" \t\r\n") != std::string::npos)
-      return bad(where + ": the name must be one token without whitespace");
+      return bad_case(where + ": the name must be one token without whitespace");
     if (c.regions.empty() || c.regions.size() > static_cast<std::size_t>(kMaxRegions))
-      return bad(fmt::format("{}: {} regions; between 1 and {} expected", where, c.regions.size(), kMaxRegions));
+      return bad_case(fmt::format("{}: {} regions; between 1 and {} expected", where, c.regions.size(), kMaxRegions));
     if (c.regions.size() != lib.cases.front().regions.size())
-      return bad(fmt::format("{}: {} regions, case 1 has {}", where, c.regions.size(), lib.cases.front().regions.size()));
+      return bad_case(fmt::format("{}: {} regions, case 1 has {}", where, c.regions.size(), lib.cases.front().regions.size()));
     bool ok = finite(c.goal_distance) && finite(c.short_term) && finite(c.long_term) && finite(c.case_time) &&
               std::isfinite(c.success) && std::isfinite(c.heur_thresh) && std::isfinite(c.improvement) &&
               std::isfinite(c.activation) && c.uses >= 0;
     for (const Region& g : c.regions) ok = ok && finite(g.density) && finite(g.distance);
     for (const Output& o : c.outputs) ok = ok && std::isfinite(o.value) && std::isfinite(o.adaptation);
-    if (!ok) return bad(where + ": a value is not finite");
+    if (!ok) return bad_case(where + ": a value is not finite");
     for (int k = 0; k < rt::kCbrOutputs; ++k) {
       const Output& o = c.outputs[static_cast<std::size_t>(k)];
       if (rt::cbrOutputSpec(k).is_int &&
           (std::floor(o.value) != o.value || std::floor(o.adaptation) != o.adaptation || std::fabs(o.value) > 1e9 ||
            std::fabs(o.adaptation) > 1e9))
-        return bad(fmt::format("{}: {} must be a whole number", where, rt::cbrOutputSpec(k).name));
+        return bad_case(fmt::format("{}: {} must be a whole number", where, rt::cbrOutputSpec(k).name));
     }
   }
   return {};

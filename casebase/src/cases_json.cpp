@@ -22,8 +22,9 @@ constexpr int kVersion = 1;
 
 struct Ctx {
   std::string file;
+  std::string_view text;
   [[noreturn]] void fail(const std::string& path, const std::string& message) const {
-    throw InputError{badInput(SourceLocation{file, 1, 1}, path + ": " + message)};
+    throw InputError{badInput(locationOfJsonPath(text, path, file), path + ": " + message)};
   }
 };
 
@@ -151,7 +152,7 @@ Expected<CaseLibrary> readCasesJson(std::string_view text, const std::string& fi
   if (!parsed) return parsed.error();
   const json& j = *parsed;
   try {
-    Ctx ctx{file};
+    Ctx ctx{file, text};
     if (!j.is_object()) ctx.fail("(root)", "expected an object");
     const json& format = member(ctx, j, "(root)", "format");
     if (!format.is_string() || format.get<std::string>() != kFormat)
@@ -171,9 +172,10 @@ Expected<CaseLibrary> readCasesJson(std::string_view text, const std::string& fi
           ctx.fail(fmt::format("cases[{}].features.regions", i),
                    fmt::format("{} regions, the library says {}", lib.cases[i].regions.size(), n));
     }
-    if (auto v = validate(lib, file); !v) {
+    auto case_at = [&](std::size_t i) { return locationOfJsonPath(text, fmt::format("cases[{}]", i), file); };
+    if (auto v = validate(lib, file, case_at); !v) {
       Error e = v.error();
-      e.where = SourceLocation{file, 1, 1};  // content errors carry line 1 and a path in the message
+      if (e.where.line == 0) e.where = locationOfJsonPath(text, "", file);
       return e;
     }
     return lib;

@@ -24,6 +24,7 @@ struct Entry {
 class Reader {
  public:
   Reader(std::string_view text, const std::string& file) : text_(text), file_(file) {}
+  const std::string& file() const { return file_; }
 
   [[noreturn]] void fail(int line, int col, std::string message) const {
     throw InputError{badInput(SourceLocation{file_, line, col}, std::move(message))};
@@ -148,9 +149,12 @@ Feature readFeature(Reader& r, const char* name, int id) {
 }
 
 // `ids`: the ids read so far (they are unique); `regions` > 0: the first case's number of regions.
-Case readCase(Reader& r, std::set<int>& ids, std::size_t regions) {
+// Reads one case; `*at` is where it starts (its CaseType line).
+Case readCase(Reader& r, std::set<int>& ids, std::size_t regions, SourceLocation* at) {
   Case c;
-  c.type = static_cast<int>(r.integer(r.expect("- CaseType"), -1000000, 1000000));
+  Entry case_type = r.expect("- CaseType");
+  *at = SourceLocation{r.file(), case_type.line, case_type.value_col};
+  c.type = static_cast<int>(r.integer(case_type, -1000000, 1000000));
   Entry id = r.expect("- Case ID");
   c.id = static_cast<int>(r.integer(id, 0, 1000000000));
   if (!ids.insert(c.id).second) r.fail(id.line, id.value_col, fmt::format("case ID {} is used twice", c.id));
@@ -226,12 +230,15 @@ Expected<CaseLibrary> readCasesText(std::string_view text, const std::string& fi
     lib.modifiable = r.integer(r.expect("- modifiable library"), 0, 1) != 0;
     // No reserve(n): a short file may claim many cases; each is allocated only once it has been read.
     std::set<int> ids;
-    for (long i = 0; i < n; ++i)
-      lib.cases.push_back(readCase(r, ids, lib.cases.empty() ? 0 : lib.cases.front().regions.size()));
+    std::vector<SourceLocation> starts;
+    for (long i = 0; i < n; ++i) {
+      starts.emplace_back();
+      lib.cases.push_back(readCase(r, ids, lib.cases.empty() ? 0 : lib.cases.front().regions.size(), &starts.back()));
+    }
     if (!r.atEnd())
       r.fail(r.extra().line, r.extra().value_col,
              fmt::format("unexpected '{}' after the last case (the file says {} case(s))", r.extra().value, n));
-    if (auto v = validate(lib, file); !v) return v.error();
+    if (auto v = validate(lib, file, [&](std::size_t i) { return starts[i]; }); !v) return v.error();
     return lib;
   } catch (const InputError& e) {
     return e.error;

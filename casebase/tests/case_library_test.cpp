@@ -8,6 +8,7 @@
 
 #include "mforge/casebase/case_library.hpp"
 #include "mforge/support/files.hpp"
+#include "mforge/support/json.hpp"
 
 namespace mforge::casebase {
 namespace {
@@ -240,6 +241,22 @@ TEST(CasesJson, ErrorsNameThePlace) {
   auto unknown = readCasesJson(bad, "u.json");
   ASSERT_FALSE(unknown);
   EXPECT_NE(unknown.error().message.find("cases[0].outputs.Noise_Gian"), std::string::npos) << unknown.error().str();
+  // Content errors point at the value they are about: here the misspelt output's value.
+  EXPECT_EQ(unknown.error().where, locationOfOffset(bad, bad.find_first_not_of(" :", pos + 12), "u.json"));
+  // A consistency error found after reading (a repeated ID) points at the case that repeats it.
+  CaseLibrary twice = sample();
+  ASSERT_GE(twice.cases.size(), 2u);
+  twice.cases[1].id = twice.cases[0].id;
+  const std::string twice_text = writeCasesJson(twice);
+  auto repeated = readCasesJson(twice_text, "t.json");
+  ASSERT_FALSE(repeated);
+  EXPECT_NE(repeated.error().message.find("used twice"), std::string::npos) << repeated.error().str();
+  const SourceLocation at = repeated.error().where;
+  EXPECT_EQ(at, locationOfJsonPath(twice_text, "cases[1]", "t.json"));
+  EXPECT_GT(at.line, locationOfJsonPath(twice_text, "cases[0]", "t.json").line);
+  std::size_t offset = 0;
+  for (int line = 1; line < at.line; ++line) offset = twice_text.find('\n', offset) + 1;
+  EXPECT_EQ(twice_text[offset + static_cast<std::size_t>(at.col - 1)], '{');
 }
 
 TEST(CaseLibrary, RuntimeConversionKeepsWhatTheRobotUses) {

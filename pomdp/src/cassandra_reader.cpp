@@ -270,6 +270,7 @@ class CassandraParser {
         seen_discount_ = true;
         const Token& t = next();
         discount_ = number(t, "the discount factor");
+        discount_where_ = loc(t);
         if (!(discount_ >= 0.0 && discount_ <= 1.0)) fail(t, fmt::format("discount {} is not in [0, 1]", t.text));
       } else if (kw.text == "values") {
         if (seen_values_) fail(kw, "duplicate 'values:'");
@@ -707,6 +708,7 @@ class CassandraParser {
     m.actions = actions_.by_count ? detail::indexNames(A_) : std::move(actions_.names);
     if (O_ > 0) m.observations = observations_.by_count ? detail::indexNames(O_) : std::move(observations_.names);
     m.discount = discount_;
+    m.discount_where = discount_where_;
     checkRows(T_, "T", S_, m.states, m.actions);
     if (O_ > 0) checkRows(O_table_, "O", O_, m.states, m.actions);
     m.transition.reserve(static_cast<std::size_t>(A_));
@@ -735,6 +737,7 @@ class CassandraParser {
   bool seen_discount_ = false, seen_values_ = false, seen_states_ = false, seen_actions_ = false,
        seen_observations_ = false;
   double discount_ = 0.95;
+  SourceLocation discount_where_;
   bool cost_ = false;
   NameSet states_, actions_, observations_;
 

@@ -234,7 +234,8 @@ int sampleRow(const SparseMatrix& m, int row, double u) {
 Expected<ExactValue> evaluateExact(const Model& model, const PolicyGraph& graph, const ExactOptions& options) {
   if (auto c = checkClosed(model, graph); !c) return c.error();
   if (!(model.discount < 1.0)) {
-    return Error{ErrorCode::kBadInput, "exact evaluation needs a discount below 1", {}};
+    return Error{ErrorCode::kBadInput, fmt::format("discount {}: exact evaluation needs a discount below 1", model.discount),
+                 model.discount_where};
   }
   const std::size_t S = static_cast<std::size_t>(model.numStates());
   const std::size_t N = static_cast<std::size_t>(graph.size());

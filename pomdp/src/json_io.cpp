@@ -116,6 +116,7 @@ class JsonReader {
     const auto& discount = member(doc, "discount", "");
     if (!discount.is_number()) fail("discount", "expected a number");
     m.discount = discount.get<double>();
+    m.discount_where = locationOfJsonPath(text_, "discount", file_);
     m.states = names(doc, "states", kMaxStates, true);
     m.actions = names(doc, "actions", kMaxActions, true);
     if (doc.contains("observations")) m.observations = names(doc, "observations", kMaxObservations, false);
@@ -167,7 +168,7 @@ class JsonReader {
  private:
   [[noreturn]] void fail(const std::string& path, std::string message) const {
     std::string msg = path.empty() ? std::move(message) : fmt::format("{}: {}", path, message);
-    throw InputError{badInput(SourceLocation{file_, 0, 0}, std::move(msg))};
+    throw InputError{badInput(locationOfJsonPath(text_, path, file_), std::move(msg))};
   }
 
   const nlohmann::json& member(const nlohmann::json& obj, const char* key, const std::string& path) const {

@@ -241,18 +241,19 @@ Expected<PolicyGraph> readPolicyJson(std::string_view text, const std::string& f
   if (!parsed) return parsed.error();
   const nlohmann::json& j = *parsed;
   // Every member's type is checked before it is read: nlohmann's value()/get() throw on a mismatch.
-  SourceLocation at{filename, 0, 0};
+  // An error points at the value its path names (locationOfJsonPath).
+  auto at = [&](const std::string& path) { return locationOfJsonPath(text, path, filename); };
   auto member = [&](const char* key) -> const nlohmann::json* {
     auto it = j.find(key);
     return it == j.end() ? nullptr : &*it;
   };
   const nlohmann::json* format = j.is_object() ? member("format") : nullptr;
   if (!format || !format->is_string() || format->get<std::string>() != "mforge-policy")
-    return badInput(at, "not an mforge policy (\"format\": \"mforge-policy\" expected)");
+    return badInput(at(format ? "format" : ""), "not an mforge policy (\"format\": \"mforge-policy\" expected)");
   const nlohmann::json* version = member("version");
   if (!version || !version->is_number_integer() || version->get<long long>() != 1)
-    return badInput(at, "unsupported policy version (1 expected)");
-  if (!j.contains("nodes") || !j["nodes"].is_array()) return badInput(at, "policy has no \"nodes\" list");
+    return badInput(at("version"), "unsupported policy version (1 expected)");
+  if (!j.contains("nodes") || !j["nodes"].is_array()) return badInput(at("nodes"), "policy has no \"nodes\" list");
   const auto& jn = j["nodes"];
   const int N = static_cast<int>(jn.size());
   const int O = std::max(1, model.numObservations());
@@ -261,11 +262,12 @@ Expected<PolicyGraph> readPolicyJson(std::string_view text, const std::string& f
   for (int n = 0; n < N; ++n) {
     const auto& node = jn[static_cast<std::size_t>(n)];
     if (!node.is_object() || !node.contains("action") || !node["action"].is_string()) {
-      return badInput(at, fmt::format("node {}: missing \"action\"", n));
+      return badInput(at(fmt::format("nodes[{}].action", n)), fmt::format("node {}: missing \"action\"", n));
     }
     const std::string action = node["action"];
     auto it = std::find(model.actions.begin(), model.actions.end(), action);
-    if (it == model.actions.end()) return badInput(at, fmt::format("node {}: action '{}' is not in the model", n, action));
+    if (it == model.actions.end())
+      return badInput(at(fmt::format("nodes[{}].action", n)), fmt::format("node {}: action '{}' is not in the model", n, action));
     g.nodes[n].action = static_cast<int>(it - model.actions.begin());
     g.nodes[n].successor.assign(static_cast<std::size_t>(O), -1);
     if (node.contains("successors") && node["successors"].is_object()) {
@@ -273,11 +275,14 @@ Expected<PolicyGraph> readPolicyJson(std::string_view text, const std::string& f
         int o = 0;
         if (!model.isMdp()) {
           auto ot = std::find(model.observations.begin(), model.observations.end(), obs);
-          if (ot == model.observations.end()) return badInput(at, fmt::format("node {}: observation '{}' is not in the model", n, obs));
+          if (ot == model.observations.end())
+            return badInput(at(fmt::format("nodes[{}].successors", n)),
+                            fmt::format("node {}: observation '{}' is not in the model", n, obs));
           o = static_cast<int>(ot - model.observations.begin());
         }
         if (!target.is_number_integer() || target.get<long>() < 0 || target.get<long>() >= N) {
-          return badInput(at, fmt::format("node {}: successor for '{}' is not a node", n, obs));
+          return badInput(at(fmt::format("nodes[{}].successors.{}", n, obs)),
+                          fmt::format("node {}: successor for '{}' is not a node", n, obs));
         }
         g.nodes[n].successor[o] = target.get<int>();
       }
@@ -285,10 +290,10 @@ Expected<PolicyGraph> readPolicyJson(std::string_view text, const std::string& f
   }
   long long start = 0;
   if (const nlohmann::json* s = member("start_node")) {
-    if (!s->is_number_integer()) return badInput(at, "start_node: expected a node index");
+    if (!s->is_number_integer()) return badInput(at("start_node"), "start_node: expected a node index");
     start = s->get<long long>();
   }
-  if (start < 0 || start >= N) return badInput(at, fmt::format("start_node {} is not a node", start));
+  if (start < 0 || start >= N) return badInput(at("start_node"), fmt::format("start_node {} is not a node", start));
   g.start = static_cast<int>(start);
   return g;
 }

@@ -200,6 +200,8 @@ class PomdpxReader {
     Model m;
     if (discount == nullptr) fail(root_.where, "missing <Discount>");
     m.discount = parseDiscount(*discount);
+    const xml::Position number_at = tokensOf(*discount).front().where;  // parseDiscount checked there is one
+    m.discount_where = SourceLocation{file_, number_at.line, number_at.col};
     computeSizes(*variables);
     m.states = flatNames(state_domains_);
     m.actions = action_domain_->values;

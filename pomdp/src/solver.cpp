@@ -681,8 +681,8 @@ Expected<Solution> solve(const Model& model, const SolverOptions& options, const
   if (auto v = model.validate(); !v) return v.error();
   if (!(model.discount < 1.0)) {
     return Error{ErrorCode::kBadInput,
-                 fmt::format("discount {} : the point-based solver needs a discount below 1", model.discount),
-                 {}};
+                 fmt::format("discount {}: the point-based solver needs a discount below 1", model.discount),
+                 model.discount_where};
   }
   Search search(model, options, progress);
   return search.run();

@@ -207,18 +207,22 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         // nlohmann reports the character where the syntax broke: the '}' at column 11 of line 2.
         Case{"Syntax", "{\n\"format\": }\n", 2, 11, "invalid JSON"},
-        Case{"WrongFormat", "{\"format\": \"other\"}", 0, 0, "format: expected \"mforge-pomdp\""},
-        Case{"NewerVersion", "{\"format\": \"mforge-pomdp\", \"version\": 2}", 0, 0, "version 2 is not supported"},
-        Case{"MissingStates", kJsonHead + "\"actions\": [\"a\"]}", 0, 0, "missing \"states\""},
+        // Content errors point at the value their path names (a missing member: the object lacking it).
+        // {"format": "other"}: the value starts at column 12.
+        Case{"WrongFormat", "{\"format\": \"other\"}", 1, 12, "format: expected \"mforge-pomdp\""},
+        // ..., "version": 2}: the 2 is column 39.
+        Case{"NewerVersion", "{\"format\": \"mforge-pomdp\", \"version\": 2}", 1, 39, "version 2 is not supported"},
+        Case{"MissingStates", kJsonHead + "\"actions\": [\"a\"]}", 1, 1, "missing \"states\""},
         Case{"IndexOutOfRange",
              kJsonHead + "\"states\": [\"s\"], \"actions\": [\"a\"], \"initial_belief\": [1], \"transition\": [[[0, 1, 1]]]}",
-             0, 0, "transition[0][0][1]: index 1 is out of range"},
+             2, 79, "transition[0][0][1]: index 1 is out of range"},  // "[[[0, " starts at 73
         // Fuzzing: a name with a space converted to a .pomdpx that could not be read back (exit 0).
-        Case{"BlankInName", kJsonHead + "\"states\": [\"far empty\"], \"actions\": [\"a\"]}", 0, 0,
+        // Line 2: "states": [ is 11 characters.
+        Case{"BlankInName", kJsonHead + "\"states\": [\"far empty\"], \"actions\": [\"a\"]}", 2, 12,
              "states[0]: \"far empty\" is not a name"},
-        Case{"WildcardName", kJsonHead + "\"states\": [\"s\"], \"actions\": [\"*\"]}", 0, 0,
+        Case{"WildcardName", kJsonHead + "\"states\": [\"s\"], \"actions\": [\"*\"]}", 2, 30,  // after 29 characters
              "actions[0]: \"*\" is not a name"},
-        Case{"RepeatedName", kJsonHead + "\"states\": [\"s\", \"t\", \"s\"], \"actions\": [\"a\"]}", 0, 0,
+        Case{"RepeatedName", kJsonHead + "\"states\": [\"s\", \"t\", \"s\"], \"actions\": [\"a\"]}", 2, 22,  // the third "s"
              "states[2]: \"s\" is listed twice"}));
 
 // ----- policy JSON -----

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "mforge/pomdp/evaluate.hpp"
+#include "mforge/pomdp/io.hpp"
 #include "mforge/pomdp/policy_graph.hpp"
 #include "mforge/pomdp/solver.hpp"
 #include "tiny_models.hpp"
@@ -188,6 +189,38 @@ TEST(Solver, ExplorationIsSeededAndKeepsTheBounds) {
   for (const auto* s : {&*a, &*c}) EXPECT_LE(s->summary.lower_bound, s->summary.upper_bound + 1e-9);
   opt.explore_beliefs = -1;
   EXPECT_FALSE(opt.validate().ok());
+}
+
+
+// The offset in `text` of 1-based (line, col).
+std::size_t offsetOf(const std::string& text, int line, int col) {
+  std::size_t offset = 0;
+  for (int l = 1; l < line; ++l) offset = text.find('\n', offset) + 1;
+  return offset + static_cast<std::size_t>(col - 1);
+}
+
+// Discount 1 is a valid model (info, simulation), but the point-based solver and exact evaluation
+// need it below 1; the refusal points at the number in whichever format declared it.
+TEST(DiscountOne, RefusalsPointAtTheDeclaredDiscount) {
+  const Model model = testing::tiger(1.0);
+  for (ModelFormat format : {ModelFormat::kCassandra, ModelFormat::kPomdpx, ModelFormat::kJson}) {
+    const std::string text = writeModel(model, format);
+    auto read = format == ModelFormat::kCassandra ? readCassandra(text, "m")
+                : format == ModelFormat::kPomdpx  ? readPomdpx(text, "m")
+                                                  : readModelJson(text, "m");
+    ASSERT_TRUE(read.ok()) << read.error().str();
+    auto solved = solve(*read, SolverOptions{});
+    ASSERT_FALSE(solved.ok());
+    const SourceLocation at = solved.error().where;
+    EXPECT_EQ(at.file, "m");
+    ASSERT_GT(at.line, 0) << solved.error().str();
+    EXPECT_EQ(text[offsetOf(text, at.line, at.col)], '1') << solved.error().str();
+    PolicyGraph g;
+    g.nodes.push_back({0, {0, 0}});
+    auto exact = evaluateExact(*read, g);
+    ASSERT_FALSE(exact.ok());
+    EXPECT_EQ(exact.error().where, at) << exact.error().str();
+  }
 }
 
 }  // namespace

@@ -26,7 +26,9 @@ Expected<void> Mdp::validate(double tolerance) const {
   const int A = numActions();
   if (S == 0 || A == 0) return invalid(fmt::format("an MDP needs states and actions (has {} and {})", S, A));
   if (!(discount >= 0.0 && discount < 1.0)) {
-    return invalid(fmt::format("discount {}: value and policy iteration need a discount in [0, 1)", discount));
+    Error e = invalid(fmt::format("discount {}: value and policy iteration need a discount in [0, 1)", discount));
+    e.where = discount_where;
+    return e;
   }
   if (static_cast<int>(transition.size()) != A) {
     return invalid(fmt::format("{} transition matrices for {} actions", transition.size(), A));
@@ -69,6 +71,7 @@ Mdp mdpFromModel(pomdp::Model model) {
   m.states = std::move(model.states);
   m.actions = std::move(model.actions);
   m.discount = model.discount;
+  m.discount_where = model.discount_where;
   m.transition = std::move(model.transition);
   m.reward = std::move(model.reward);
   m.start = std::move(model.initial_belief);

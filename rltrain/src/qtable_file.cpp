@@ -38,19 +38,22 @@ Expected<std::vector<sim::QTable>> readQTableFile(const std::string& path) {
   auto parsed = parseJsonDocument(text, path);
   if (!parsed) return parsed.error();
   const nlohmann::json& j = *parsed;
-  auto bad = [&](const std::string& m) { return Error{ErrorCode::kBadInput, m, SourceLocation{path, 1, 1}}; };
+  // An error about the value at `at` (a path as locationOfJsonPath reads it; "" is the document).
+  auto bad = [&](const std::string& at, const std::string& m) {
+    return Error{ErrorCode::kBadInput, at.empty() ? m : at + ": " + m, locationOfJsonPath(text, at, path)};
+  };
   // Types are checked before values are read: nlohmann's value()/get() throw on a mismatch.
   if (!j.is_object() || !j.contains("format") || !j["format"].is_string() || j["format"].get<std::string>() != "mforge-qtable")
-    return bad("not an mforge Q-table (\"format\": \"mforge-qtable\" expected)");
+    return bad("", "not an mforge Q-table (\"format\": \"mforge-qtable\" expected)");
   if (!j.contains("version") || !j["version"].is_number_integer() || j["version"].get<long long>() != 1)
-    return bad("unsupported Q-table version (1 expected)");
-  if (!j.contains("tables") || !j["tables"].is_array()) return bad("Q-table file has no \"tables\" list");
+    return bad("version", "unsupported Q-table version (1 expected)");
+  if (!j.contains("tables") || !j["tables"].is_array()) return bad("", "Q-table file has no \"tables\" list");
   const auto& tables = j["tables"];
-  if (tables.size() > 4096) return bad("more than 4096 tables");
+  if (tables.size() > 4096) return bad("tables", "more than 4096 tables");
   for (std::size_t i = 0; i < tables.size(); ++i) {
     const auto& t = tables[i];
     std::string where = fmt::format("tables[{}]", i);
-    if (!t.is_object()) return bad(where + ": expected an object");
+    if (!t.is_object()) return bad(where, "expected an object");
     sim::QTable q;
     auto integer = [&](const char* key, long lo, long hi, long& v) -> bool {
       if (!t.contains(key) || !t[key].is_number_integer()) return false;
@@ -65,33 +68,35 @@ Expected<std::vector<sim::QTable>> readQTableFile(const std::string& path) {
       return std::isfinite(v) && v >= lo && v <= hi;
     };
     long learner = 0, states = 0, actions = 0, runs = 0;
-    if (!t.contains("robot") || !t["robot"].is_string()) return bad(where + ".robot: expected a string");
+    if (!t.contains("robot") || !t["robot"].is_string()) return bad(where + ".robot", "expected a string");
     q.robot = t["robot"].get<std::string>();
-    if (!integer("learner", 0, 1000000, learner)) return bad(where + ".learner: expected an integer >= 0");
-    if (!integer("states", 1, kMaxQEntries, states)) return bad(where + fmt::format(".states: expected an integer in [1, {}]", kMaxQEntries));
-    if (!integer("actions", 1, kMaxQEntries, actions)) return bad(where + fmt::format(".actions: expected an integer in [1, {}]", kMaxQEntries));
-    if (states * actions > kMaxQEntries) return bad(where + fmt::format(": states x actions exceeds {}", kMaxQEntries));
-    if (!integer("runs", 0, 1L << 40, runs)) return bad(where + ".runs: expected an integer >= 0");
-    if (!number("alpha", 0.0, 1.0, q.alpha)) return bad(where + ".alpha: expected a number in [0, 1]");
-    if (!number("epsilon", 0.0, 1.0, q.epsilon)) return bad(where + ".epsilon: expected a number in [0, 1]");
-    if (t.contains("gamma") && !number("gamma", 0.0, 1.0, q.gamma)) return bad(where + ".gamma: expected a number in [0, 1]");
+    if (!integer("learner", 0, 1000000, learner)) return bad(where + ".learner", "expected an integer >= 0");
+    if (!integer("states", 1, kMaxQEntries, states)) return bad(where + ".states", fmt::format("expected an integer in [1, {}]", kMaxQEntries));
+    if (!integer("actions", 1, kMaxQEntries, actions)) return bad(where + ".actions", fmt::format("expected an integer in [1, {}]", kMaxQEntries));
+    if (states * actions > kMaxQEntries) return bad(where, fmt::format("states x actions exceeds {}", kMaxQEntries));
+    if (!integer("runs", 0, 1L << 40, runs)) return bad(where + ".runs", "expected an integer >= 0");
+    if (!number("alpha", 0.0, 1.0, q.alpha)) return bad(where + ".alpha", "expected a number in [0, 1]");
+    if (!number("epsilon", 0.0, 1.0, q.epsilon)) return bad(where + ".epsilon", "expected a number in [0, 1]");
+    if (t.contains("gamma") && !number("gamma", 0.0, 1.0, q.gamma)) return bad(where + ".gamma", "expected a number in [0, 1]");
     for (const char* key : {"triggers", "assemblages"}) {
       if (!t.contains(key)) continue;
-      if (!t[key].is_array() || t[key].size() > 64) return bad(where + "." + key + ": expected a list of names");
+      if (!t[key].is_array() || t[key].size() > 64) return bad(where + "." + key, "expected a list of names");
       for (const auto& n : t[key]) {
-        if (!n.is_string()) return bad(where + "." + key + ": expected a list of names");
+        if (!n.is_string()) return bad(where + "." + key, "expected a list of names");
         (std::string(key) == "triggers" ? q.triggers : q.assemblages).push_back(n.get<std::string>());
       }
     }
     if (!t.contains("q") || !t["q"].is_array() || static_cast<long>(t["q"].size()) != states)
-      return bad(where + fmt::format(".q: expected {} rows", states));
+      return bad(where + ".q", fmt::format("expected {} rows", states));
     q.q.reserve(static_cast<std::size_t>(states * actions));
     for (std::size_t r = 0; r < t["q"].size(); ++r) {
       const auto& row = t["q"][r];
       if (!row.is_array() || static_cast<long>(row.size()) != actions)
-        return bad(where + fmt::format(".q[{}]: expected {} numbers", r, actions));
-      for (const auto& v : row) {
-        if (!v.is_number() || !std::isfinite(v.get<double>())) return bad(where + fmt::format(".q[{}]: expected finite numbers", r));
+        return bad(where + fmt::format(".q[{}]", r), fmt::format("expected {} numbers", actions));
+      for (std::size_t k = 0; k < row.size(); ++k) {
+        const auto& v = row[k];
+        if (!v.is_number() || !std::isfinite(v.get<double>()))
+          return bad(where + fmt::format(".q[{}][{}]", r, k), "expected a finite number");
         q.q.push_back(v.get<double>());
       }
     }

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "mforge/rltrain/qtable_file.hpp"
+#include "mforge/support/json.hpp"
 
 namespace mforge::rltrain {
 namespace {
@@ -69,7 +70,19 @@ TEST(QTableFile, MalformedFilesNameThePlace) {
   writeText(path, text);
   auto shape = readQTableFile(path);
   ASSERT_FALSE(shape.ok());
-  EXPECT_NE(shape.error().message.find("tables[0]"), std::string::npos) << shape.error().message;
+  EXPECT_NE(shape.error().message.find("tables[0].q"), std::string::npos) << shape.error().message;
+  // The error points at the "q" value (its opening bracket), not at 1:1.
+  EXPECT_EQ(shape.error().where, locationOfOffset(text, text.find('[', text.find("\"q\"")), path));
+
+  std::string nan_text = qTableFileJson({sampleTable()}, "m.cdl");
+  const std::size_t q = nan_text.find('[', nan_text.find("\"q\""));
+  const std::size_t first = nan_text.find_first_of("-0123456789", q);
+  nan_text.replace(first, nan_text.find_first_of(",]", first) - first, "\"x\"");  // Q(0, 0) is not a number
+  writeText(path, nan_text);
+  auto value = readQTableFile(path);
+  ASSERT_FALSE(value.ok());
+  EXPECT_NE(value.error().message.find("tables[0].q[0][0]"), std::string::npos) << value.error().message;
+  EXPECT_EQ(value.error().where, locationOfOffset(nan_text, first, path));
 
   writeText(path, "{\"format\": \"mforge-qtable\", \"version\": 1, \"tables\": [{\"robot\": \"r\", \"learner\": 0, "
                   "\"states\": 1048576, \"actions\": 2, \"q\": []}]}");

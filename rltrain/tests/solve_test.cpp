@@ -351,7 +351,7 @@ TEST(ReadMdp, MalformedFilesAreRejectedAtLineAndColumn) {
 TEST(ReadMdp, DiscountOneAndPomdpsAreRefused) {
   auto one = readMdpText("discount: 1\nstates: 1\nactions: 1\nT: 0 identity\n", "one.mdp");
   ASSERT_FALSE(one.ok());
-  EXPECT_EQ(one.error().where.file, "one.mdp");
+  EXPECT_EQ(one.error().where.str(), "one.mdp:1:11");  // at the number in "discount: 1"
   EXPECT_NE(one.error().message.find("discount in [0, 1)"), std::string::npos) << one.error().str();
   const std::string pomdp =
       "discount: 0.9\nstates: 2\nactions: 1\nobservations: 2\nT: 0 identity\nO: 0 uniform\nR: 0 : 1 : * : * 1\n";

@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -79,8 +80,10 @@ constexpr int kMaxCases = 100000;
 constexpr int kMaxRegions = runtime::kCbrMaxRegions;
 
 // Consistency: at least one region and at most kMaxRegions, the same number in every case, unique ids,
-// finite values, whole-number persistence, one-token names. `file` names the source in the error.
-Expected<void> validate(const CaseLibrary& lib, const std::string& file = "");
+// finite values, whole-number persistence, one-token names. `file` names the source in the error;
+// a reader that knows where case i starts passes `case_at`, and an error about a case points there.
+Expected<void> validate(const CaseLibrary& lib, const std::string& file = "",
+                        const std::function<SourceLocation(std::size_t)>& case_at = {});
 
 // MissionLab's `.cases` text (see docs/formats/cases.md for the grammar).
 Expected<CaseLibrary> readCasesText(std::string_view text, const std::string& file);

@@ -73,6 +73,9 @@ struct Model {
   std::vector<std::string> actions;
   std::vector<std::string> observations;  // empty for an MDP (no `observations:` line)
   double discount = 0.95;
+  // Where the file declared the discount (empty for a model built in code): solvers that need a
+  // discount below 1 point there when they refuse one.
+  SourceLocation discount_where;
 
   // transition[a](s, s') = T(s, a, s'); every row sums to 1.
   std::vector<SparseMatrix> transition;

@@ -23,6 +23,7 @@ struct Mdp {
   std::vector<std::string> states;
   std::vector<std::string> actions;
   double discount = 0.95;
+  SourceLocation discount_where;  // where a file declared it (pomdp::Model::discount_where)
   // transition[a](s, s') = T(s, a, s'); every row sums to 1.
   std::vector<SparseMatrix> transition;
   // reward(s, a): expected immediate reward of taking a in s.
