@@ -6,6 +6,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <set>
+#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -62,6 +64,39 @@ TEST(RunCbr, SameSeedSameLogAndOtherSeedsDiffer) {
   ASSERT_EQ(runMforge(base + c + " --seed 5").code, 0);
   EXPECT_EQ(readText(a), readText(b));
   EXPECT_NE(readText(a), readText(c));
+}
+
+// The run log carries the CBR selector's case and the outputs it posted (docs/formats/runlog.md):
+// always a case of the library, with outputs within MissionLab's bounds and its safety rule.
+TEST(RunCbr, LogHasTheAppliedCaseAndItsOutputs) {
+  if (!haveDemo()) GTEST_SKIP() << "no MissionLab demos under " << kDemos;
+  auto lib = mforge::casebase::readCaseLibraryFile(kCases);
+  ASSERT_TRUE(lib) << lib.error().str();
+  std::set<int> ids;
+  for (const auto& c : lib->cases) ids.insert(c.id);
+  std::string log = tmp("params.jsonl");
+  ASSERT_EQ(runMforge("run " + kMission + " --world " + kWorld + " --cases " + kCases + " --seed 3 --log " + log).code, 0);
+  std::istringstream lines(readText(log));
+  std::string line;
+  int with_case = 0, steps = 0;
+  std::set<int> used;
+  while (std::getline(lines, line)) {
+    auto rec = nlohmann::json::parse(line);
+    if (rec["type"] != "step") continue;
+    ++steps;
+    if (!rec.contains("cbr")) continue;
+    ++with_case;
+    const int id = rec["cbr"]["case"];
+    EXPECT_EQ(ids.count(id), 1u) << id;
+    used.insert(id);
+    const auto& out = rec["cbr"]["outputs"];
+    ASSERT_EQ(out.size(), 8u);
+    EXPECT_TRUE(out[0] >= 0.1 && out[0] <= 1.5) << out;   // MoveToGoal_Gain
+    EXPECT_TRUE(out[2] >= 5.0 && out[2] <= 50.0) << out;  // Noise_Persistence
+    EXPECT_GE(out[3].get<double>(), out[0].get<double>() + out[1].get<double>() - 1e-9) << out;  // the safety rule
+  }
+  EXPECT_GT(with_case, steps / 2);
+  EXPECT_GE(used.size(), 1u);
 }
 
 TEST(RunCbr, LibraryFromJsonOrBesideTheMission) {

@@ -6,8 +6,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -266,3 +268,85 @@ TEST(RunCli, Task1PicksUpTheFlagAndBringsItHome) {
 }
 
 }  // namespace
+
+// The run log's trigger values and learned parameters (docs/formats/runlog.md, SPEC §6): every rule
+// of the current state with its trigger's value, true exactly when its transition is taken; learning
+// momentum's values in effect, changing only at its re-assessments (every 10 cycles).
+std::vector<nlohmann::json> logSteps(const std::string& log) {
+  std::vector<nlohmann::json> steps;
+  std::istringstream lines(slurp(log));
+  std::string line;
+  while (std::getline(lines, line)) {
+    auto rec = nlohmann::json::parse(line);
+    if (rec["type"] == "step") steps.push_back(rec);
+  }
+  return steps;
+}
+
+TEST(RunCli, LogHasTriggerValuesTrueExactlyWhenTheRuleFires) {
+  std::string mission = runTmp("triggers.cdl");
+  spit(mission, goToMission(14.0, 5.0));
+  std::string world = smallWorld("triggers", 0.0, "16x10");
+  std::string log = runTmp("triggers.jsonl");
+  RunCmd r = runMforge("run " + mission + " --world " + world + " --start 2,5 --max-steps 400 --seed 3 --log " + log);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto steps = logSteps(log);
+  ASSERT_GT(steps.size(), 10u);
+  EXPECT_TRUE(steps.front()["triggers"].empty());  // the FSA's first cycle evaluates no rule
+  int fired = 0;
+  for (std::size_t n = 1; n < steps.size(); ++n) {
+    const auto& s = steps[n];
+    const bool transition = !s["transitions"].empty();
+    if (s["triggers"].empty()) {
+      EXPECT_EQ(s["state"], "Done") << n;  // a terminal state has no rules
+      continue;
+    }
+    ASSERT_EQ(s["triggers"].size(), 1u) << n;
+    const auto& t = s["triggers"][0];
+    EXPECT_EQ(t[0], "Start->Done");
+    EXPECT_EQ(t[1], "AtGoal");
+    EXPECT_EQ(t[2].get<bool>(), transition) << n;
+    fired += t[2].get<bool>() ? 1 : 0;
+  }
+  EXPECT_EQ(fired, 1);
+  EXPECT_EQ(steps.back()["state"], "Done");
+  EXPECT_FALSE(steps.back().contains("lm"));  // no learning momentum in this mission
+  EXPECT_FALSE(steps.back().contains("cbr"));
+}
+
+TEST(RunCli, LogHasLearningMomentumsValuesChangingOnlyAtReassessments) {
+  std::string world = smallWorld("lmlog", 0.15, "30x10");
+  std::string log = runTmp("lmlog.jsonl");
+  RunCmd r = runMforge("run " + std::string(MFORGE_SOURCE_DIR) + "/bench/missions/goto_lm.cdl --world " + world +
+                       " --start 2,5 --max-steps 300 --seed 5 --lm-strategy squeeze --lm-max-persistence 12 --log " +
+                       log);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto steps = logSteps(log);
+  ASSERT_GT(steps.size(), 60u);
+  EXPECT_FALSE(steps[0].contains("lm"));  // written from the cycle after LM's first end of cycle
+  const std::set<std::string> situations = {"none", "no_movement", "progress", "no_progress_with_obstacles",
+                                            "no_progress_without_obstacles"};
+  std::string previous;
+  int changes = 0;
+  for (std::size_t n = 1; n < steps.size(); ++n) {
+    SCOPED_TRACE(n);
+    ASSERT_TRUE(steps[n].contains("lm"));
+    const auto& lm = steps[n]["lm"];
+    const double goal = lm["goal"], obstacle = lm["obstacle"], wander = lm["wander"], sphere = lm["sphere"];
+    const int persistence = lm["persistence"];
+    EXPECT_TRUE(goal >= 0.5 && goal <= 2.0);
+    EXPECT_TRUE(wander >= 0.01 - 1e-12 || n <= 10);  // the initial wander gain is 0
+    EXPECT_TRUE(obstacle <= 5.0 && obstacle >= goal + wander - 1e-9);
+    EXPECT_TRUE(sphere >= 0.1 && sphere <= 5.0);
+    EXPECT_TRUE(persistence >= 1 && persistence <= 12);
+    EXPECT_EQ(situations.count(lm["situation"].get<std::string>()), 1u) << lm["situation"];
+    EXPECT_EQ(lm["situation"] == "none", n <= 10);  // the first re-assessment ends cycle 10
+    const std::string now = lm.dump();
+    if (n > 1 && now != previous) {
+      ++changes;
+      EXPECT_EQ((n - 1) % 10, 0u) << "LM changed its values between re-assessments";
+    }
+    previous = now;
+  }
+  EXPECT_GE(changes, 5);
+}

@@ -25,6 +25,8 @@ bool Executor::init(const Program& program, const ExecutorConfig& config) {
     t.progress.reset();
     t.evaluations = 0;
   }
+  rule_cycle_.assign(program_.rules.size(), 0u);
+  rule_value_.assign(program_.rules.size(), 0u);
   past_ = prim::PastGrid();
   if (program_.uses_past_grid) {
     past_cells_.assign(300u * 300u, 0u);
@@ -245,6 +247,12 @@ void Executor::enterState(int fi, int si) {
   }
 }
 
+int Executor::lastRuleValue(int rule) const {
+  if (rule < 0 || static_cast<std::size_t>(rule) >= rule_cycle_.size()) return -1;
+  const std::size_t r = static_cast<std::size_t>(rule);
+  return cycle_ > 0 && rule_cycle_[r] == cycle_ ? static_cast<int>(rule_value_[r]) : -1;
+}
+
 Vec2 Executor::runFsa(int fi) {
   FsaEntry& f = program_.fsas[static_cast<std::size_t>(fi)];
   if (!f.started) {
@@ -264,8 +272,11 @@ Vec2 Executor::runFsa(int fi) {
   // file order wins.
   int target = -1;
   for (int r = 0; r < s.num_rules; ++r) {
-    const RuleEntry& re = program_.rules[static_cast<std::size_t>(s.first_rule + r)];
+    const std::size_t ri = static_cast<std::size_t>(s.first_rule + r);
+    const RuleEntry& re = program_.rules[ri];
     bool fired = evalTrigger(re.trigger);
+    rule_cycle_[ri] = cycle_;
+    rule_value_[ri] = fired ? 1u : 0u;
     if (fired && target < 0) target = re.to;
   }
   f.entered = false;

@@ -73,6 +73,39 @@ double soundLevel(const World& world, const std::vector<char>& sounding, Vec2 at
   return level;
 }
 
+// The run log's trigger values and learned parameters of this cycle (docs/formats/runlog.md): every
+// rule the step evaluated, learning momentum's values in effect (`lm`, taken before the step: its end
+// of cycle changes them), and the CBR case and the outputs it posted.
+static_assert(std::tuple_size<decltype(RunLogStep::CbrParams::outputs)>::value == rt::kCbrOutputs);
+
+void logTriggersAndParameters(const rt::Executor& ex, const rt::LmState* lm, RunLogStep& rec) {
+  const rt::Program& p = ex.program();
+  for (const rt::FsaEntry& fe : p.fsas) {
+    for (int si = fe.first_state; si < fe.first_state + fe.num_states; ++si) {
+      const rt::StateEntry& st = p.states[static_cast<std::size_t>(si)];
+      for (int ri = st.first_rule; ri < st.first_rule + st.num_rules; ++ri) {
+        const int value = ex.lastRuleValue(ri);
+        if (value < 0) continue;
+        const rt::RuleEntry& rule = p.rules[static_cast<std::size_t>(ri)];
+        rec.triggers.push_back({fmt::format("{}{}{}->{}", fe.name, fe.name.empty() ? "" : ":", st.name,
+                                            p.states[static_cast<std::size_t>(rule.to)].name),
+                                rule.trigger_name, value == 1});
+      }
+    }
+  }
+  if (lm) {
+    rec.lm = RunLogStep::LmParams{lm->values.goal_gain, lm->values.obstacle_gain, lm->values.wander_gain,
+                                  lm->values.sphere,    lm->values.persistence,
+                                  lm->updates > 0 ? rt::toString(lm->situation) : "none"};
+  }
+  if (p.uses_cbr && ex.cbr().currentCase() >= 0) {
+    RunLogStep::CbrParams c;
+    c.case_id = ex.cbr().library()[static_cast<std::size_t>(ex.cbr().currentCase())].id;
+    for (int k = 0; k < rt::kCbrOutputs; ++k) c.outputs[static_cast<std::size_t>(k)] = ex.cbrOutputs()[k];
+    rec.cbr = c;
+  }
+}
+
 struct Robot {
   std::string name;
   rt::Program program;
@@ -303,6 +336,9 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
       f.sound_time = t;
       f.sound_level = soundLevel(world, sounding, Vec2{r.pose.x, r.pose.y});
 
+      // Learning momentum's values in effect this cycle (its end of cycle, inside step, updates them).
+      const bool lm_in_effect = log && r.program.uses_lm && r.ex->learningMomentum().started;
+      const rt::LmState lm_before = lm_in_effect ? r.ex->learningMomentum() : rt::LmState();
       r.ex->step(f, cmd);
       if (opt.record_io) opt.record_io->cycle(static_cast<int>(k), f, cmd, r.ex->completed());
       if (cmd.safe_stop) ++r.result.safe_stops;
@@ -368,6 +404,7 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
           rec.events.push_back({rt::toString(cmd.events[e].kind),
                                 cmd.events[e].object_id == rt::kNoId ? -1 : cmd.events[e].object_id,
                                 cmd.events[e].code});
+        logTriggersAndParameters(*r.ex, lm_in_effect ? &lm_before : nullptr, rec);
         rec.num_obstacles = f.num_obstacles;
         rec.num_objects = f.num_objects;
         rec.has_q = r.ex->numQLearners() > 0;

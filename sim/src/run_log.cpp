@@ -118,6 +118,21 @@ void RunLogWriter::step(const RunLogStep& s) {
   }
   o += fmt::format("],\"carrying\":{},\"num_obstacles\":{},\"num_objects\":{}",
                    s.carrying < 0 ? std::string("null") : std::to_string(s.carrying), s.num_obstacles, s.num_objects);
+  o += ",\"triggers\":[";
+  for (std::size_t i = 0; i < s.triggers.size(); ++i)
+    o += fmt::format("{}[{},{},{}]", i ? "," : "", jsonString(s.triggers[i].rule), jsonString(s.triggers[i].trigger),
+                     s.triggers[i].value ? "true" : "false");
+  o += "]";
+  if (s.lm)
+    o += fmt::format(",\"lm\":{{\"goal\":{},\"obstacle\":{},\"wander\":{},\"sphere\":{},\"persistence\":{},"
+                     "\"situation\":{}}}",
+                     num(s.lm->goal), num(s.lm->obstacle), num(s.lm->wander), num(s.lm->sphere), s.lm->persistence,
+                     jsonString(s.lm->situation));
+  if (s.cbr) {
+    o += fmt::format(",\"cbr\":{{\"case\":{},\"outputs\":[", s.cbr->case_id);
+    for (std::size_t i = 0; i < s.cbr->outputs.size(); ++i) o += fmt::format("{}{}", i ? "," : "", num(s.cbr->outputs[i]));
+    o += "]}";
+  }
   if (log_obstacles_) {
     o += ",\"obstacles\":[";
     for (std::size_t i = 0; i < s.obstacles.size(); ++i)

@@ -531,6 +531,63 @@ void parseQ(LineParser& p, od::value& v, RunLogStep& s) {
   s.has_q = true;
 }
 
+// "triggers": [[rule, trigger, value], ...].
+void parseTriggers(LineParser& p, od::value& v, RunLogStep& s) {
+  std::size_t n = 0;
+  p.forEachElement(v, "triggers", [&](od::value& tv) {
+    if (n == s.triggers.size()) s.triggers.emplace_back();
+    RunLogStep::TriggerValue& t = s.triggers[n++];
+    int k = 0;
+    p.forEachElement(tv, "triggers", [&](od::value& x) {
+      if (k == 0) p.string(x, "triggers", t.rule);
+      else if (k == 1) p.string(x, "triggers", t.trigger);
+      else if (k == 2) t.value = p.boolean(x, "triggers");
+      else p.failAt(p.location(x), "a \"triggers\" entry is [rule, trigger, value]");
+      ++k;
+    });
+    if (k != 3) p.failAt(p.location(tv), "a \"triggers\" entry is [rule, trigger, value]");
+  });
+  s.triggers.resize(n);
+}
+
+// "lm": {goal, obstacle, wander, sphere, persistence, situation}.
+void parseLm(LineParser& p, od::value& v, RunLogStep& s) {
+  const char* at = p.location(v);
+  RunLogStep::LmParams& lm = s.lm.emplace();
+  int seen = 0;
+  p.forEachObjectField(v, "lm", [&](std::string_view k, od::value& x) {
+    if (k == "goal") { lm.goal = p.number(x, k); seen |= 1; }
+    else if (k == "obstacle") { lm.obstacle = p.number(x, k); seen |= 2; }
+    else if (k == "wander") { lm.wander = p.number(x, k); seen |= 4; }
+    else if (k == "sphere") { lm.sphere = p.number(x, k); seen |= 8; }
+    else if (k == "persistence") { lm.persistence = p.smallInt(x, k, 0); seen |= 16; }
+    else if (k == "situation") { p.string(x, k, lm.situation); seen |= 32; }
+  });
+  if (seen != 63) p.failAt(at, "\"lm\" needs goal, obstacle, wander, sphere, persistence and situation");
+}
+
+// "cbr": {case, outputs: [8 numbers]}.
+void parseCbr(LineParser& p, od::value& v, RunLogStep& s) {
+  const char* at = p.location(v);
+  RunLogStep::CbrParams& c = s.cbr.emplace();
+  int seen = 0;
+  p.forEachObjectField(v, "cbr", [&](std::string_view k, od::value& x) {
+    if (k == "case") {
+      c.case_id = p.smallInt(x, k);
+      seen |= 1;
+    } else if (k == "outputs") {
+      std::size_t n = 0;
+      p.forEachElement(x, k, [&](od::value& o) {
+        if (n == c.outputs.size()) p.failAt(p.location(o), fmt::format("\"cbr\" has {} outputs", c.outputs.size()));
+        c.outputs[n++] = p.number(o, k);
+      });
+      if (n != c.outputs.size()) p.failAt(at, fmt::format("\"cbr\" has {} outputs", c.outputs.size()));
+      seen |= 2;
+    }
+  });
+  if (seen != 3) p.failAt(at, "\"cbr\" needs case and outputs");
+}
+
 void checkQ(LineParser& p, const char* at, const RunLogStep& s, const RunLogHeader& h) {
   const auto& learners = h.robots[static_cast<std::size_t>(s.robot)].qlearners;
   for (const RunLogStep::QDecision& d : s.q) {
@@ -639,6 +696,9 @@ void parseStep(LineParser& p, RunLogStep& s, const RunLogHeader& h, bool full) {
   s.obstacles.clear();
   s.q.clear();
   s.has_q = false;
+  s.triggers.clear();
+  s.lm.reset();
+  s.cbr.reset();
   const char* q_at = nullptr;
   p.fields([&](std::string_view key, od::value& v) {
     if (!full && key.size() > 1 && key != "step" && key != "robot") {
@@ -651,6 +711,9 @@ void parseStep(LineParser& p, RunLogStep& s, const RunLogHeader& h, bool full) {
       case 1:
         if (key == "t") { s.t = p.number(v, key); req.see(kT); }
         else if (key == "q") { q_at = p.location(v); parseQ(p, v, s); }
+        return;
+      case 2:
+        if (key == "lm") parseLm(p, v, s);
         return;
       case 3:
         if (key == "fsa") {
@@ -669,6 +732,8 @@ void parseStep(LineParser& p, RunLogStep& s, const RunLogHeader& h, bool full) {
           });
           s.fsas.resize(n);
           req.see(kFsa);
+        } else if (key == "cbr") {
+          parseCbr(p, v, s);
         } else if (key == "cmd") {
           double c[2];
           p.numbers(v, key, c, 2);
@@ -732,6 +797,8 @@ void parseStep(LineParser& p, RunLogStep& s, const RunLogHeader& h, bool full) {
         if (key == "carrying") {
           s.carrying = p.idOrNull(v, key);
           req.see(kCarrying);
+        } else if (key == "triggers") {
+          parseTriggers(p, v, s);
         }
         return;
       case 9:
@@ -845,6 +912,12 @@ class WriterShape {
     s.obstacles.clear();
     s.q.clear();
     s.has_q = false;
+    s.triggers.clear();
+    s.lm.reset();
+    s.cbr.reset();
+    if (key(",\"triggers\":[") && !triggers(s.triggers)) return false;
+    if (key(",\"lm\":{\"goal\":") && !lm(s.lm.emplace())) return false;
+    if (key(",\"cbr\":{\"case\":") && !cbr(s.cbr.emplace())) return false;
     if (key(",\"obstacles\":") && !LineParser::obstacleArrayAt(p_, end_, s.obstacles)) return false;
     return key("}") && p_ == end_;
   }
@@ -976,6 +1049,28 @@ class WriterShape {
              string(f.task) && key("}");
     });
   }
+  bool triggers(std::vector<RunLogStep::TriggerValue>& out) {
+    return list(out, [this](RunLogStep::TriggerValue& t) {
+      return key("[") && string(t.rule) && key(",") && string(t.trigger) && key(",") && boolean(t.value) && key("]");
+    });
+  }
+  // After `"lm":{"goal":`.
+  bool lm(RunLogStep::LmParams& m) {
+    return number(m.goal) && key(",\"obstacle\":") && number(m.obstacle) && key(",\"wander\":") && number(m.wander) &&
+           key(",\"sphere\":") && number(m.sphere) && key(",\"persistence\":") && count(m.persistence) &&
+           key(",\"situation\":") && string(m.situation) && key("}");
+  }
+  // After `"cbr":{"case":`.
+  bool cbr(RunLogStep::CbrParams& c) {
+    std::int64_t id = 0;
+    if (!(integer(id) && id >= std::numeric_limits<int>::min() && id <= std::numeric_limits<int>::max() &&
+          key(",\"outputs\":[")))
+      return false;
+    c.case_id = static_cast<int>(id);
+    for (std::size_t i = 0; i < c.outputs.size(); ++i)
+      if (!((i == 0 || key(",")) && number(c.outputs[i]))) return false;
+    return key("]}");
+  }
   bool events(std::vector<RunLogStep::EventRec>& out) {
     return list(out, [this](RunLogStep::EventRec& e) {
       std::int64_t code = 0;
@@ -1065,6 +1160,7 @@ struct RunLogReader::Impl {
   bool eof = false;
   std::int64_t line_no = 0;
   std::uint64_t bytes = 0;
+  std::int64_t fast_steps = 0;     // step lines the writer-shape scan read
   od::parser parser;
   LineParser line;
   RunLogHeader header;
@@ -1131,6 +1227,7 @@ struct RunLogReader::Impl {
     const auto capacity = static_cast<std::size_t>(allocated_end - ptr);
     if (options.fields == RunLogFields::kAll && options.writer_shape_fast_path && line_no > 1 &&
         WriterShape(ptr, len).step(step, static_cast<int>(header.robots.size()))) {
+      ++fast_steps;
       type = RecordType::kStep;
       return true;
     }
@@ -1209,6 +1306,7 @@ const RunLogHeader& RunLogReader::header() const { return impl_->header; }
 const std::optional<RunLogFooter>& RunLogReader::footer() const { return impl_->footer; }
 std::int64_t RunLogReader::line() const { return impl_->line_no; }
 std::uint64_t RunLogReader::bytesRead() const { return impl_->bytes; }
+std::int64_t RunLogReader::writerShapeSteps() const { return impl_->fast_steps; }
 
 Expected<bool> RunLogReader::next(RunLogStep& step) {
   Impl& m = *impl_;

@@ -85,6 +85,18 @@ RunLogStep randomStep(std::mt19937_64& rng, std::int64_t step, int robot) {
   s.num_objects = static_cast<int>(rng() % 3);
   for (int k = 0; k < s.num_obstacles; ++k) s.obstacles.push_back({Vec2{u(rng), u(rng)}, 0.5 + (rng() % 4) * 0.25});
   s.carrying = coin(0.3) ? 1000000 + static_cast<int>(rng() % 3) : -1;
+  const int nt = static_cast<int>(rng() % 3);
+  for (int k = 0; k < nt; ++k)
+    s.triggers.push_back({k == 0 ? "FSA:Go->Done" : "Sub1:Wait\"->Go", k == 1 ? "AtGoal" : "Timeout" + std::to_string(k), coin(0.5)});
+  if (coin(0.5))
+    s.lm = RunLogStep::LmParams{u(rng) / 10, u(rng) / 10, u(rng) / 10, u(rng) / 10, static_cast<int>(rng() % 16),
+                                coin(0.5) ? "progress" : "none"};
+  if (coin(0.3)) {
+    RunLogStep::CbrParams c;
+    c.case_id = static_cast<int>(rng() % 20) - 1;
+    for (double& o : c.outputs) o = u(rng) / 25;
+    s.cbr = c;
+  }
   return s;
 }
 
@@ -151,6 +163,26 @@ void expectStepEq(const RunLogStep& a, const RunLogStep& b, bool with_obstacles)
   EXPECT_EQ(a.num_obstacles, b.num_obstacles);
   EXPECT_EQ(a.num_objects, b.num_objects);
   EXPECT_EQ(a.carrying, b.carrying);
+  ASSERT_EQ(a.triggers.size(), b.triggers.size());
+  for (std::size_t k = 0; k < a.triggers.size(); ++k) {
+    EXPECT_EQ(a.triggers[k].rule, b.triggers[k].rule);
+    EXPECT_EQ(a.triggers[k].trigger, b.triggers[k].trigger);
+    EXPECT_EQ(a.triggers[k].value, b.triggers[k].value);
+  }
+  ASSERT_EQ(a.lm.has_value(), b.lm.has_value());
+  if (a.lm) {
+    EXPECT_EQ(a.lm->goal, b.lm->goal);
+    EXPECT_EQ(a.lm->obstacle, b.lm->obstacle);
+    EXPECT_EQ(a.lm->wander, b.lm->wander);
+    EXPECT_EQ(a.lm->sphere, b.lm->sphere);
+    EXPECT_EQ(a.lm->persistence, b.lm->persistence);
+    EXPECT_EQ(a.lm->situation, b.lm->situation);
+  }
+  ASSERT_EQ(a.cbr.has_value(), b.cbr.has_value());
+  if (a.cbr) {
+    EXPECT_EQ(a.cbr->case_id, b.cbr->case_id);
+    EXPECT_EQ(a.cbr->outputs, b.cbr->outputs);
+  }
   if (with_obstacles) {
     ASSERT_EQ(a.obstacles.size(), b.obstacles.size());
     // The writer prints obstacles rounded to 1e-4 m (docs/formats/runlog.md): they read back as the
@@ -916,6 +948,7 @@ TEST(RunLogReaderQ, TheQLearningFieldSetStillChecksEveryLine) {
 struct ReadOutcome {
   std::vector<RunLogStep> steps;
   std::string error;  // empty when the whole log read
+  std::int64_t fast_steps = 0;  // steps the writer-shape scan read
 };
 ReadOutcome readAll(const std::string& path, bool fast) {
   ReadOutcome r;
@@ -933,7 +966,10 @@ ReadOutcome readAll(const std::string& path, bool fast) {
       r.error = more.error().str();
       return r;
     }
-    if (!*more) return r;
+    if (!*more) {
+      r.fast_steps = reader->writerShapeSteps();
+      return r;
+    }
     r.steps.push_back(step);
   }
 }
@@ -976,6 +1012,21 @@ TEST(RunLogReaderFastPath, ReadsWhatTheGeneralPathReads) {
     ASSERT_EQ(fast.error, "");
     ASSERT_EQ(fast.steps.size(), written.size());
     expectSameSteps(fast, general);
+    // Every step line without an escape is the writer's shape, triggers, lm and cbr included, and
+    // takes the scan; the general path reads none.
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    std::int64_t plain = 0, plain_with_parameters = 0;
+    while (std::getline(in, line)) {
+      if (line.rfind("{\"type\":\"step\"", 0) != 0 || line.find('\\') != std::string::npos) continue;
+      ++plain;
+      if (line.find("\"lm\":") != std::string::npos && line.find("\"cbr\":") != std::string::npos &&
+          line.find("\"triggers\":[[") != std::string::npos)
+        ++plain_with_parameters;
+    }
+    EXPECT_GT(plain_with_parameters, 0);
+    EXPECT_EQ(fast.fast_steps, plain);
+    EXPECT_EQ(general.fast_steps, 0);
   }
 }
 

@@ -95,6 +95,11 @@ class Executor {
   // Learning momentum (meaningful when program().uses_lm).
   const LmState& learningMomentum() const { return lm_; }
 
+  // What rule `rule` (an index into program().rules) found in the last cycle: 1 if its trigger was
+  // true, 0 if false, -1 if that cycle did not evaluate it (its state was not current, or the cycle
+  // was a safe stop). Every rule of a current state is evaluated each cycle (MISSIONLAB §5).
+  int lastRuleValue(int rule) const;
+
   // QLEARN learners (program().qlearners), in compile order. The Q table of learner i is
   // qValues(i)[state * actions + action] with the sizes in program().qlearners[i].
   int numQLearners() const { return static_cast<int>(program_.qlearners.size()); }
@@ -124,6 +129,8 @@ class Executor {
   ExecutorConfig config_;
   Pcg32 rng_;
   std::vector<std::uint32_t> past_cells_;
+  std::vector<std::uint64_t> rule_cycle_;  // per rule: the cycle that last evaluated it (0 = never)
+  std::vector<std::uint8_t> rule_value_;   // per rule: its trigger's value then
   prim::PastGrid past_;
   LmState lm_;
   CbrController cbr_;

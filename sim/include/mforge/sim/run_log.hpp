@@ -5,6 +5,7 @@
 // A RunLogTap receives the same records as structs instead (no text), for in-process consumers.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <ostream>
@@ -92,6 +93,33 @@ struct RunLogStep {
   };
   bool has_q = false;
   std::vector<QDecision> q;
+  // Trigger values ("triggers"): every rule the FSAs evaluated this cycle (the rules of each FSA's
+  // current state, all evaluated every cycle), in program order: the rule in transitions' form
+  // ("fsa:From->To"), its trigger's name ("AtGoal") and whether it was true. Empty when no rule ran
+  // (a safe stop, the FSA's first cycle).
+  struct TriggerValue {
+    std::string rule;
+    std::string trigger;
+    bool value = false;
+  };
+  std::vector<TriggerValue> triggers;
+  // Learning momentum's parameters in effect this cycle ("lm"; written for robots that run it, from
+  // the cycle after its first end of cycle on): the gains, sphere and wander persistence GoTo_LM read,
+  // and the situation of the re-assessment that set them ("none" before the first one).
+  struct LmParams {
+    double goal = 0.0, obstacle = 0.0, wander = 0.0, sphere = 0.0;
+    int persistence = 0;
+    std::string situation;
+  };
+  std::optional<LmParams> lm;
+  // The CBR selector's choice this cycle ("cbr"; robots with GoTo_CBR, once a case is applied): the
+  // case's id and the outputs it posted, in runtime::cbrOutputSpec order (MoveToGoal_Gain, Noise_Gain,
+  // Noise_Persistence, Obstacle_Gain, Obstacle_Sphere, Bias_Vector_X, Bias_Vector_Y, Bias_Vector_Gain).
+  struct CbrParams {
+    int case_id = 0;
+    std::array<double, 8> outputs{};
+  };
+  std::optional<CbrParams> cbr;
 };
 
 // Receives a run's log as records instead of text (RunLogWriter's tap form).

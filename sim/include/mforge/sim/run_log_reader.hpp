@@ -87,6 +87,8 @@ class RunLogReader {
   std::int64_t line() const;
   // Bytes consumed so far.
   std::uint64_t bytesRead() const;
+  // Step records read so far by the writer-shape scan (RunLogReaderOptions::writer_shape_fast_path).
+  std::int64_t writerShapeSteps() const;
 
  private:
   struct Impl;
