@@ -154,7 +154,8 @@ TEST(Cli, FuzzFindingsAreBadInput) {
   EXPECT_EQ(p.code, 3) << p.out;  // was exit 4 (nlohmann type_error)
   EXPECT_NE(p.out.find("not an mforge policy"), std::string::npos) << p.out;
 
-  // A policy that is not closed: cdlgen named no file before.
+  // A policy that is not closed: cdlgen named no file before; now it points at the node (column 70:
+  // node 0's object in the nodes list).
   const std::string open_policy = tmp("open.policy.json");
   std::ofstream(open_policy) << "{\"format\": \"mforge-policy\", \"version\": 1, \"start_node\": 0, "
                                 "\"nodes\": [{\"id\": 0, \"action\": \"listen\", \"successors\": {}}]}\n";
@@ -162,7 +163,7 @@ TEST(Cli, FuzzFindingsAreBadInput) {
   CmdResult g = runWithStderr("cdlgen --pomdp " + kExample + " --policy " + open_policy + " --bind " + bind + " -o " +
                               tmp("open.cdl"));
   EXPECT_EQ(g.code, 3) << g.out;
-  EXPECT_NE(g.out.find(open_policy + ": error: node 0: no successor"), std::string::npos) << g.out;
+  EXPECT_NE(g.out.find(open_policy + ":1:70: error: node 0: no successor"), std::string::npos) << g.out;
 }
 
 }  // namespace

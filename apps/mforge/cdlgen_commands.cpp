@@ -33,8 +33,11 @@ int runCdlgen(const CdlgenArgs& a) {
   auto graph = pomdp::readPolicyFile(a.policy, model.value());
   if (!graph) return fail(graph.error());
   // A graph that is not closed is the policy file's fault: name it (checkClosed knows no file).
-  if (auto closed = pomdp::checkClosed(model.value(), graph.value()); !closed)
-    return fail(Error{ErrorCode::kBadInput, closed.error().message, SourceLocation{a.policy, 0, 0}});
+  if (auto closed = pomdp::checkClosed(model.value(), graph.value()); !closed) {
+    Error e = closed.error();
+    if (e.where.file.empty()) e.where = SourceLocation{a.policy, 0, 0};
+    return fail(e);
+  }
   auto binding = cdl::readBindingFile(a.bind, model->actions, model->observations);
   if (!binding) return fail(binding.error());
 

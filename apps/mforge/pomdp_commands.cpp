@@ -36,7 +36,9 @@ Expected<PolicyGraph> loadPolicy(const std::string& path, const Model& model) {
   auto graph = readPolicyFile(path, model);
   if (!graph) return graph;
   if (auto c = checkClosed(model, *graph); !c) {
-    return Error{ErrorCode::kBadInput, c.error().message, SourceLocation{path, 0, 0}};
+    Error e = c.error();
+    if (e.where.file.empty()) e.where = SourceLocation{path, 0, 0};
+    return e;
   }
   return graph;
 }

@@ -341,7 +341,8 @@ class Generator {
       for (int o : seen) {
         const ObservationBinding* ob = observationFor(binding_, pn.action, o);
         if (!ob)
-          return bindingError(binding_, {binding_.path, 0, 0}, "",
+          // At the action's binding: its own "observations" is one of the two places to bind it.
+          return bindingError(binding_, ab.where, ab.pointer,
                               "observation '" + model_.observations[static_cast<std::size_t>(o)] +
                                   "' has no trigger, but a run can see it after action '" + actionName(n) +
                                   "' (policy node " + std::to_string(n) +

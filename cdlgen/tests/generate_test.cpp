@@ -400,7 +400,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadGeneration{"NumberExpected", "\"Delay\": 5", "\"Delay\": [5, 6]", "b.json:13:67:",
                       "parameter 'Delay' of Wait is a number"},
         BadGeneration{"ObservationUnbound", "\"quiet\": { \"trigger\": \"Immediate\", \"otherwise\": true }",
-                      "\"nothing\": { \"trigger\": \"Immediate\" }", "b.json:",
+                      "\"nothing\": { \"trigger\": \"Immediate\" }", "b.json:11:15:",  // the listen action's object
                       "observation 'quiet' has no trigger, but a run can see it after action 'listen' (policy node 1)"},
         BadGeneration{"TwoOtherwise", "\"Volume_threshold\": 3.0 } }", "\"Volume_threshold\": 3.0 }, \"otherwise\": true }",
                       "b.json:", "are both \"otherwise\""},

@@ -24,7 +24,7 @@
 namespace mforge::pomdp {
 namespace {
 
-constexpr double kRowTolerance = 1e-5;
+using detail::kRowTolerance;
 // Upper bound on stored T and O entries while parsing (16 bytes each): a `T: * : * : * 0.5` in a
 // huge model is reported instead of exhausting memory.
 constexpr std::size_t kMaxStoredEntries = std::size_t{200'000'000};

@@ -17,6 +17,10 @@
 
 namespace mforge::pomdp::detail {
 
+// How far a probability may leave [0, 1], and a row's sum 1, in what the readers accept (the
+// tolerance they pass to Model::validate).
+constexpr double kRowTolerance = 1e-5;
+
 // Cassandra's number syntax: [+-]? digits+ ('.' digits*)? ([eE] [+-]? digits+)? -- so `5`, `5.`,
 // `0.5`, `1e-3`, but not `.5` or `5e`. Returns false when `token` is not such a number.
 inline bool parseCassandraNumber(std::string_view token, double& out) {

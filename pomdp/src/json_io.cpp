@@ -130,9 +130,14 @@ class JsonReader {
     }
     m.initial_belief.resize(S);
     for (int s = 0; s < S; ++s) m.initial_belief[s] = num(b0[static_cast<std::size_t>(s)], fmt::format("initial_belief[{}]", s));
-    m.transition = matrices(doc, "transition", A, S, S);
+    for (int s = 0; s < S; ++s)
+      if (!(m.initial_belief[s] >= -detail::kRowTolerance))
+        fail(fmt::format("initial_belief[{}]", s), fmt::format("probability {} is negative", m.initial_belief[s]));
+    if (std::abs(m.initial_belief.sum() - 1.0) > detail::kRowTolerance)
+      fail("initial_belief", fmt::format("the start belief sums to {:.6g}, not 1", m.initial_belief.sum()));
+    m.transition = matrices(doc, "transition", m, S);
     if (O > 0) {
-      m.observation = matrices(doc, "observation", A, S, O);
+      m.observation = matrices(doc, "observation", m, O);
     } else if (doc.contains("observation") && !(doc["observation"].is_array() && doc["observation"].empty())) {
       fail("observation", "observation matrices given for a model without observations");
     }
@@ -221,7 +226,9 @@ class JsonReader {
     return out;
   }
 
-  std::vector<SparseMatrix> matrices(const nlohmann::json& doc, const char* key, int A, int rows, int cols) const {
+  // The per-action matrices of `key`; rows are m's states, and every row must be a distribution.
+  std::vector<SparseMatrix> matrices(const nlohmann::json& doc, const char* key, const Model& m, int cols) const {
+    const int A = m.numActions(), rows = m.numStates();
     const auto& arr = member(doc, key, "");
     if (!arr.is_array() || static_cast<int>(arr.size()) != A) fail(key, fmt::format("expected one matrix per action ({})", A));
     std::vector<SparseMatrix> out;
@@ -232,11 +239,27 @@ class JsonReader {
       if (!entries.is_array()) fail(path, "expected an array of [row, column, value]");
       std::vector<std::tuple<int, int, double>> t;
       t.reserve(entries.size());
+      // Each row's sum and its first entry, so that a row that is not a distribution points at itself.
+      std::vector<double> row_sum(static_cast<std::size_t>(rows), 0.0);
+      std::vector<std::size_t> row_first(static_cast<std::size_t>(rows), entries.size());
       for (std::size_t i = 0; i < entries.size(); ++i) {
         const std::string epath = fmt::format("{}[{}]", path, i);
         const auto& e = entries[i];
         if (!e.is_array() || e.size() != 3) fail(epath, "expected [row, column, value]");
-        t.emplace_back(index(e[0], rows, epath + "[0]"), index(e[1], cols, epath + "[1]"), num(e[2], epath + "[2]"));
+        const int r = index(e[0], rows, epath + "[0]");
+        const double v = num(e[2], epath + "[2]");
+        if (!(v >= -detail::kRowTolerance && v <= 1.0 + detail::kRowTolerance))
+          fail(epath + "[2]", fmt::format("probability {} is not in [0, 1]", v));
+        t.emplace_back(r, index(e[1], cols, epath + "[1]"), v);
+        row_sum[static_cast<std::size_t>(r)] += v;
+        row_first[static_cast<std::size_t>(r)] = std::min(row_first[static_cast<std::size_t>(r)], i);
+      }
+      for (int r = 0; r < rows; ++r) {
+        const std::size_t ri = static_cast<std::size_t>(r);
+        if (std::abs(row_sum[ri] - 1.0) <= detail::kRowTolerance) continue;
+        fail(row_first[ri] < entries.size() ? fmt::format("{}[{}]", path, row_first[ri]) : path,
+             fmt::format("action '{}', state '{}': row sums to {:.6g}, not 1", m.actions[static_cast<std::size_t>(a)],
+                         m.states[ri], row_sum[ri]));
       }
       std::stable_sort(t.begin(), t.end(), [](const auto& x, const auto& y) {
         return std::tie(std::get<0>(x), std::get<1>(x)) < std::tie(std::get<0>(y), std::get<1>(y));

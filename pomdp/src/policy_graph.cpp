@@ -72,17 +72,21 @@ Expected<void> checkClosed(const Model& model, const PolicyGraph& graph) {
   const auto possible = possibleObservations(model);
   for (int n = 0; n < N; ++n) {
     const PolicyNode& node = graph.nodes[n];
-    if (node.action < 0 || node.action >= A) return bad(fmt::format("node {}: action {} is out of range", n, node.action));
+    auto bad_node = [&](std::string m) {
+      const bool located = static_cast<std::size_t>(n) < graph.node_where.size();
+      return Error{ErrorCode::kBadInput, std::move(m), located ? graph.node_where[static_cast<std::size_t>(n)] : SourceLocation{}};
+    };
+    if (node.action < 0 || node.action >= A) return bad_node(fmt::format("node {}: action {} is out of range", n, node.action));
     if (static_cast<int>(node.successor.size()) != O) {
-      return bad(fmt::format("node {}: {} successors, the model has {} observations", n, node.successor.size(), O));
+      return bad_node(fmt::format("node {}: {} successors, the model has {} observations", n, node.successor.size(), O));
     }
     for (int o = 0; o < O; ++o) {
       const int s = node.successor[o];
       if (possible[node.action][o] && (s < 0 || s >= N)) {
-        return bad(fmt::format("node {}: no successor for observation {}, which action {} can produce", n,
+        return bad_node(fmt::format("node {}: no successor for observation {}, which action {} can produce", n,
                                model.isMdp() ? std::string("-") : model.observations[o], model.actions[node.action]));
       }
-      if (s >= N) return bad(fmt::format("node {}: successor {} is not a node", n, s));
+      if (s >= N) return bad_node(fmt::format("node {}: successor {} is not a node", n, s));
     }
   }
   return {};
@@ -422,6 +426,7 @@ PolicyGraph improve(const Model& model, const PolicyGraph& input, const ImproveO
   sum.initial_value = startValue(model, g, V);
   const bool budget = opt.max_nodes > 0;
   PolicyGraph best = g;
+  best.node_where.clear();  // the improved graphs' nodes are not the file's
   double best_value = sum.initial_value;
   PolicyGraph best_in_budget;
   double best_in_budget_value = -std::numeric_limits<double>::infinity();
@@ -458,6 +463,7 @@ PolicyGraph improve(const Model& model, const PolicyGraph& input, const ImproveO
       visits.push_back({node, b, 0.0});
     }
     PolicyGraph next = g;
+    next.node_where.clear();
     Eigen::MatrixXd guess = V;
     std::vector<char> replaced(static_cast<std::size_t>(g.size()), 0);
     std::vector<Vector> added;

@@ -172,6 +172,7 @@ Expected<PolicyGraph> readPg(std::string_view text, const std::string& filename,
     auto id = parseInt(sc.token(&at), at, 0, 100'000'000, "node id");
     if (!id) return id.error();
     if (*id != g.size()) return badInput(at, fmt::format("node ids must be 0..N-1 in order: expected {}, found {}", g.size(), *id));
+    g.node_where.push_back(at);
     auto act = parseInt(sc.token(&at), at, 0, model.numActions() - 1, "action index");
     if (!act) return act.error();
     PolicyNode node;
@@ -261,6 +262,7 @@ Expected<PolicyGraph> readPolicyJson(std::string_view text, const std::string& f
   g.nodes.resize(static_cast<std::size_t>(N));
   for (int n = 0; n < N; ++n) {
     const auto& node = jn[static_cast<std::size_t>(n)];
+    g.node_where.push_back(at(fmt::format("nodes[{}]", n)));
     if (!node.is_object() || !node.contains("action") || !node["action"].is_string()) {
       return badInput(at(fmt::format("nodes[{}].action", n)), fmt::format("node {}: missing \"action\"", n));
     }

@@ -223,7 +223,25 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"WildcardName", kJsonHead + "\"states\": [\"s\"], \"actions\": [\"*\"]}", 2, 30,  // after 29 characters
              "actions[0]: \"*\" is not a name"},
         Case{"RepeatedName", kJsonHead + "\"states\": [\"s\", \"t\", \"s\"], \"actions\": [\"a\"]}", 2, 22,  // the third "s"
-             "states[2]: \"s\" is listed twice"}));
+             "states[2]: \"s\" is listed twice"},
+        // Rows that are not distributions point at the row's first entry, a row without entries at its
+        // matrix (column 94: "[0, 0, 0.5]"; 82: the matrix "[[1, 1, 1]]"); a bad probability at itself.
+        Case{"RowSum",
+             kJsonHead + "\"states\": [\"s\", \"t\"], \"actions\": [\"a\"], \"initial_belief\": [1, 0], "
+                         "\"transition\": [[[1, 1, 1], [0, 0, 0.5]]]}",
+             2, 94, "transition[0][1]: action 'a', state 's': row sums to 0.5, not 1"},
+        Case{"EmptyRow",
+             kJsonHead + "\"states\": [\"s\", \"t\"], \"actions\": [\"a\"], \"initial_belief\": [1, 0], "
+                         "\"transition\": [[[1, 1, 1]]]}",
+             2, 82, "transition[0]: action 'a', state 's': row sums to 0, not 1"},
+        Case{"BadProbability",
+             kJsonHead + "\"states\": [\"s\"], \"actions\": [\"a\"], \"initial_belief\": [1], "
+                         "\"transition\": [[[0, 0, 7]]]}",
+             2, 82, "transition[0][0][2]: probability 7 is not in [0, 1]"},
+        Case{"BeliefSum",
+             kJsonHead + "\"states\": [\"s\"], \"actions\": [\"a\"], \"initial_belief\": [3], "
+                         "\"transition\": [[[0, 0, 1]]]}",
+             2, 54, "initial_belief: the start belief sums to 3, not 1"}));
 
 // ----- policy JSON -----
 
@@ -262,6 +280,34 @@ TEST(PolicyJsonMalformed, WrongTypesAreBadInput) {
     EXPECT_EQ(g.error().where.file, "p.json");
     EXPECT_NE(g.error().message.find(b.message), std::string::npos) << b.text << " -> " << g.error().str();
   }
+}
+
+
+// A graph that is not closed (a successor missing for an observation the node's action can produce) is
+// reported at the node in the file that declares it, in either policy format.
+TEST(PolicyMalformed, AnOpenGraphIsReportedAtTheNode) {
+  auto model = readCassandra(kNamed + "T: go identity\nO: go uniform\nR: go : * : * : * 1\n", "m.pomdp");
+  ASSERT_TRUE(model.ok()) << model.error().str();
+  // Node 1 has no successor for "y"; its object starts on line 3, column 3.
+  const std::string json = "{\"format\": \"mforge-policy\", \"version\": 1, \"nodes\": [\n"
+                           "  {\"id\": 0, \"action\": \"go\", \"successors\": {\"x\": 1, \"y\": 0}},\n"
+                           "  {\"id\": 1, \"action\": \"go\", \"successors\": {\"x\": 0}}\n], \"start_node\": 0}\n";
+  auto g = readPolicyJson(json, "p.json", *model);
+  ASSERT_TRUE(g.ok()) << g.error().str();
+  auto closed = checkClosed(*model, *g);
+  ASSERT_FALSE(closed.ok());
+  EXPECT_EQ(closed.error().where.str(), "p.json:3:3") << closed.error().str();
+  EXPECT_NE(closed.error().message.find("node 1: no successor for observation y"), std::string::npos);
+  // pomdp-solve's .pg: one line per node, the node's id first; node 1 is line 2.
+  auto pg = readPg("0 0 1 0\n1 0 0 -\n", "p.pg", *model);
+  ASSERT_TRUE(pg.ok()) << pg.error().str();
+  auto closed_pg = checkClosed(*model, *pg);
+  ASSERT_FALSE(closed_pg.ok());
+  EXPECT_EQ(closed_pg.error().where.str(), "p.pg:2:1") << closed_pg.error().str();
+  // The location is not part of the graph's value.
+  PolicyGraph unlocated = *g;
+  unlocated.node_where.clear();
+  EXPECT_TRUE(*g == unlocated);
 }
 
 }  // namespace

@@ -30,16 +30,20 @@ struct PolicyNode {
 struct PolicyGraph {
   std::vector<PolicyNode> nodes;
   int start = 0;
+  // Per node, where a file declared it (empty for a graph built in code): checkClosed points there.
+  // Not part of the graph's value (operator== ignores it).
+  std::vector<SourceLocation> node_where;
 
   int size() const { return static_cast<int>(nodes.size()); }
-  friend bool operator==(const PolicyGraph&, const PolicyGraph&) = default;
+  friend bool operator==(const PolicyGraph& a, const PolicyGraph& b) { return a.nodes == b.nodes && a.start == b.start; }
 };
 
 // Observations action a can produce from some state (a column of O(a) with a non-zero).
 std::vector<std::vector<char>> possibleObservations(const Model& model);
 
 // Checks that the graph is closed and well formed for `model`: actions in range, a valid successor
-// for every possible observation, start in range. The error says which node and observation.
+// for every possible observation, start in range. The error says which node and observation, at the
+// node's `node_where` when the graph has it.
 Expected<void> checkClosed(const Model& model, const PolicyGraph& graph);
 
 // The controller recorded by the solver's backups, restricted to what `start_record` reaches.
