@@ -73,10 +73,11 @@ double soundLevel(const World& world, const std::vector<char>& sounding, Vec2 at
   return level;
 }
 
+static_assert(std::tuple_size<decltype(RunLogStep::CbrParams::outputs)>::value == rt::kCbrOutputs);
+
 // The run log's trigger values and learned parameters of this cycle (docs/formats/runlog.md): every
 // rule the step evaluated, learning momentum's values in effect (`lm`, taken before the step: its end
 // of cycle changes them), and the CBR case and the outputs it posted.
-static_assert(std::tuple_size<decltype(RunLogStep::CbrParams::outputs)>::value == rt::kCbrOutputs);
 
 void logTriggersAndParameters(const rt::Executor& ex, const rt::LmState* lm, RunLogStep& rec) {
   const rt::Program& p = ex.program();
