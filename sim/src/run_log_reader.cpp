@@ -865,15 +865,17 @@ void parseStep(LineParser& p, RunLogStep& s, const RunLogHeader& h, bool full) {
 // printable ASCII without escapes, numbers in JSON's form, the keys in the writer's order, nothing
 // after the closing '}' — so every line it accepts is one the general path reads without error and
 // to the same values. Anything else (blanks, escapes, non-ASCII text, another key order, unknown
-// keys, "q", a value out of range, a malformed line) returns false and the line goes to the general
-// path, which reports errors as before. The caller's step may then hold part of the line's values:
-// the general path sets every field again. This is the reader's hot path for `casebase train`: the
+// keys, a value out of range, a "q" decision outside the header's tables, a malformed line) returns
+// false and the line goes to the general path, which reports errors as before. The caller's step may
+// then hold part of the line's values: the general path sets again every field its field set reads.
+// This is the reader's hot path for `casebase train` and `rltrain q`: the
 // general path walks each of a record's ~100 tokens through simdjson's on-demand iterator.
 class WriterShape {
  public:
   WriterShape(const char* begin, std::size_t len) : p_(begin), end_(begin + len) {}
 
-  bool step(RunLogStep& s, int num_robots) {
+  bool step(RunLogStep& s, const RunLogHeader& h) {
+    const int num_robots = static_cast<int>(h.robots.size());
     std::int64_t v = 0;
     if (!(key("{\"type\":\"step\",\"step\":") && integer(s.step) && s.step >= 0 && key(",\"t\":") && number(s.t) &&
           key(",\"robot\":") && integer(v) && v >= 0 && v < num_robots))
@@ -919,6 +921,10 @@ class WriterShape {
     if (key(",\"lm\":{\"goal\":") && !lm(s.lm.emplace())) return false;
     if (key(",\"cbr\":{\"case\":") && !cbr(s.cbr.emplace())) return false;
     if (key(",\"obstacles\":") && !LineParser::obstacleArrayAt(p_, end_, s.obstacles)) return false;
+    if (key(",\"q\":[")) {
+      if (!(decisions(s.q) && decisionsInRange(s, h))) return false;  // out of range: the general path says so
+      s.has_q = true;
+    }
     return key("}") && p_ == end_;
   }
 
@@ -1070,6 +1076,23 @@ class WriterShape {
     for (std::size_t i = 0; i < c.outputs.size(); ++i)
       if (!((i == 0 || key(",")) && number(c.outputs[i]))) return false;
     return key("]}");
+  }
+  bool decisions(std::vector<RunLogStep::QDecision>& out) {
+    return list(out, [this](RunLogStep::QDecision& d) {
+      return key("{\"learner\":") && count(d.learner) && key(",\"state\":") && count(d.state) &&
+             key(",\"action\":") && count(d.action) && key(",\"reward\":") && number(d.reward) &&
+             key(",\"update\":") && boolean(d.update) && key("}");
+    });
+  }
+  // checkQ's conditions: every decision names a coordinator of the header and is inside its table.
+  static bool decisionsInRange(const RunLogStep& s, const RunLogHeader& h) {
+    const auto& learners = h.robots[static_cast<std::size_t>(s.robot)].qlearners;
+    for (const RunLogStep::QDecision& d : s.q) {
+      if (d.learner >= static_cast<int>(learners.size())) return false;
+      const auto& l = learners[static_cast<std::size_t>(d.learner)];
+      if (d.state >= l.states || d.action >= l.actions) return false;
+    }
+    return true;
   }
   bool events(std::vector<RunLogStep::EventRec>& out) {
     return list(out, [this](RunLogStep::EventRec& e) {
@@ -1225,8 +1248,8 @@ struct RunLogReader::Impl {
     if (!nextLine(ptr, len)) return false;
     const char* allocated_end = buffer.get() + options.buffer_bytes + simdjson::SIMDJSON_PADDING;
     const auto capacity = static_cast<std::size_t>(allocated_end - ptr);
-    if (options.fields == RunLogFields::kAll && options.writer_shape_fast_path && line_no > 1 &&
-        WriterShape(ptr, len).step(step, static_cast<int>(header.robots.size()))) {
+    // Both field sets: the scan reads every field, which kQLearning's callers may ignore.
+    if (options.writer_shape_fast_path && line_no > 1 && WriterShape(ptr, len).step(step, header)) {
       ++fast_steps;
       type = RecordType::kStep;
       return true;

@@ -854,6 +854,97 @@ TEST(RunLogReaderQ, DecisionsAndLearnersReadBackInBothFieldModes) {
   std::remove(path.c_str());
 }
 
+// The writer-shape scan reads "q" too, in both field sets, to the general path's values; a decision
+// outside the header's tables leaves the line to the general path, which reports it.
+TEST(RunLogReaderQ, TheFastPathReadsDecisionsInBothFieldModes) {
+  const std::string path = tempPath("q_fast.jsonl");
+  std::vector<RunLogStep> written;
+  {
+    std::ofstream out(path, std::ios::binary);
+    RunLogWriter w(out);
+    w.header(qHeader());
+    std::mt19937_64 rng(19);
+    for (int c = 0; c < 300; ++c)
+      for (int r = 0; r < 2; ++r) {
+        written.push_back(qStep(rng, c, r));
+        w.step(written.back());
+      }
+    w.footer(sampleSummary(300));
+  }
+  auto readWith = [&](RunLogFields fields, bool fast, std::int64_t* fast_steps) {
+    RunLogReaderOptions opt;
+    opt.fields = fields;
+    opt.writer_shape_fast_path = fast;
+    std::vector<RunLogStep> steps;
+    auto reader = RunLogReader::open(path, opt);
+    EXPECT_TRUE(reader.ok());
+    if (!reader.ok()) return steps;
+    RunLogStep step;
+    for (;;) {
+      auto more = reader->next(step);
+      EXPECT_TRUE(more.ok()) << more.error().str();
+      if (!more.ok() || !*more) break;
+      steps.push_back(step);
+    }
+    *fast_steps = reader->writerShapeSteps();
+    return steps;
+  };
+  std::int64_t escaped = 0;
+  for (const RunLogStep& w : written) {
+    bool esc = false;
+    for (const auto& f : w.fsas) esc = esc || f.fsa.find_first_of("\"\\") != std::string::npos ||
+                                        f.task.find_first_of("\"\\") != std::string::npos;
+    for (const auto& t : w.triggers) esc = esc || t.rule.find('"') != std::string::npos;
+    escaped += esc ? 1 : 0;
+  }
+  for (RunLogFields fields : {RunLogFields::kAll, RunLogFields::kQLearning}) {
+    std::int64_t fast_n = 0, general_n = 0;
+    const auto fast = readWith(fields, true, &fast_n), general = readWith(fields, false, &general_n);
+    ASSERT_EQ(fast.size(), written.size());
+    ASSERT_EQ(general.size(), written.size());
+    EXPECT_EQ(general_n, 0);
+    EXPECT_EQ(fast_n, static_cast<std::int64_t>(written.size()) - escaped);
+    EXPECT_GT(fast_n, 100);
+    for (std::size_t n = 0; n < written.size(); ++n) {
+      SCOPED_TRACE(n);
+      EXPECT_EQ(fast[n].step, general[n].step);
+      EXPECT_EQ(fast[n].t, general[n].t);
+      EXPECT_EQ(fast[n].robot, general[n].robot);
+      expectQEq(general[n], fast[n]);
+      expectQEq(written[n], fast[n]);
+    }
+  }
+  // A decision of a learner robot 0 does not have: both paths give the general path's error.
+  std::ifstream in(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t at = text.find("{\"learner\":1,", text.find('\n'));  // in a step, not the header
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 13, "{\"learner\":7,");
+  writeText(path, text);
+  for (RunLogFields fields : {RunLogFields::kAll, RunLogFields::kQLearning}) {
+    std::string errors[2];
+    for (int fast = 0; fast < 2; ++fast) {
+      RunLogReaderOptions opt;
+      opt.fields = fields;
+      opt.writer_shape_fast_path = fast == 1;
+      auto reader = RunLogReader::open(path, opt);
+      ASSERT_TRUE(reader.ok());
+      RunLogStep step;
+      for (;;) {
+        auto more = reader->next(step);
+        if (!more.ok()) {
+          errors[fast] = more.error().str();
+          break;
+        }
+        if (!*more) break;
+      }
+    }
+    EXPECT_NE(errors[0].find("learner 7 is not a QLEARN coordinator"), std::string::npos) << errors[0];
+    EXPECT_EQ(errors[0], errors[1]);
+  }
+  std::remove(path.c_str());
+}
+
 TEST(RunLogReaderQ, LogsWithoutDecisionsReadAsBefore) {
   // The version-1 log of before "q" existed: no "qlearners", no "q"; has_q stays false.
   ValidLines v = validLines();

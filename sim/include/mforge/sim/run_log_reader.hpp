@@ -57,9 +57,10 @@ struct RunLogReaderOptions {
   // A log that ends without a footer (a run that was killed) is an error unless this is false.
   bool require_footer = true;
   RunLogFields fields = RunLogFields::kAll;
-  // With kAll, a step line in exactly RunLogWriter's shape (its key order, no blanks, strings without
-  // escapes) is read by a direct scan of its bytes instead of simdjson, to the same values; any other
-  // line takes the general path. False sends every line to the general path (the tests compare both).
+  // A step line in exactly RunLogWriter's shape (its key order, no blanks, strings without escapes) is
+  // read by a direct scan of its bytes instead of simdjson, to the same values (with kQLearning it
+  // fills the other fields too); any other line takes the general path. False sends every line to the
+  // general path (the tests compare both).
   bool writer_shape_fast_path = true;
 };
 
