@@ -308,7 +308,11 @@ class BindingBuilder {
       requireKind(*robot, JValue::Kind::kObject, "\"robot\"");
       allowKeys(*robot, {"name", "class"});
       if (const JValue* n = robot->find("name")) b.robot_name = name(*n, "the robot name");
-      if (const JValue* c = robot->find("class")) b.robot_class = name(*c, "the robot class");
+      if (const JValue* c = robot->find("class")) {
+        b.robot_class = name(*c, "the robot class");
+        b.robot_class_where = c->where;
+        b.robot_class_pointer = c->pointer;
+      }
     }
     if (const JValue* drive = root.find("drive")) {
       requireKind(*drive, JValue::Kind::kObject, "\"drive\"");

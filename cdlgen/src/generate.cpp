@@ -91,6 +91,12 @@ class LibraryFacts {
                               std::string(list == &assemblages ? "assemblage" : "trigger") + " '" + a->name +
                                   "' is not defined by " + where + " under bindArch " + binding.arch);
 
+    // The robot's class: an agent class of the library under this architecture (MRV2, ...).
+    if (!symbols->findClass(binding.robot_class))
+      return bindingError(binding, binding.robot_class_where, binding.robot_class_pointer,
+                          "robot class '" + binding.robot_class + "' is not defined by " + where + " under bindArch " +
+                              binding.arch);
+
     // Probe: one state per assemblage, one Start self-rule per trigger.
     runtime::Fsa fsa;
     std::vector<std::string> state_of, rule_of;

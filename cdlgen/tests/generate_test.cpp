@@ -404,6 +404,10 @@ INSTANTIATE_TEST_SUITE_P(
                       "observation 'quiet' has no trigger, but a run can see it after action 'listen' (policy node 1)"},
         BadGeneration{"TwoOtherwise", "\"Volume_threshold\": 3.0 } }", "\"Volume_threshold\": 3.0 }, \"otherwise\": true }",
                       "b.json:", "are both \"otherwise\""},
+        // Line 6: `  "robot": { "name": "RoomClearer", "class": "MRV2" },`, the class value at column 46.
+        BadGeneration{"UnknownRobotClass", "\"class\": \"MRV2\"", "\"class\": \"MRVe5\"", "b.json:6:46:",
+                      "robot class 'MRVe5' is not defined by mforge's built-in library under bindArch AuRA.urban "
+                      "(at /robot/class)"},
         BadGeneration{"UnknownArch", "\"arch\": \"AuRA.urban\"", "\"arch\": \"Subsumption\"", "b.json",
                       "unknown architecture 'Subsumption'"}),
     [](const ::testing::TestParamInfo<BadGeneration>& p) { return std::string(p.param.name); });

@@ -69,6 +69,8 @@ struct Binding {
   std::string arch = "AuRA.urban";       // bindArch of the generated mission
   std::string robot_name;                // "" = the generator's default
   std::string robot_class = "MRV2";
+  SourceLocation robot_class_where;      // where "robot": {"class"} was given (empty: the default)
+  std::string robot_class_pointer;
   BoundAgent start;                      // behavior of the Start state (absent: Stop)
   std::vector<BoundParameter> drive;     // DRIVE settings: max_vel, base_vel, cautious_vel, cautious_mode
   std::vector<BoundParameter> movement;  // the movement binding point's own base_vel
