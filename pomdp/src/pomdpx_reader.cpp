@@ -688,6 +688,18 @@ class PomdpxReader {
     }
   }
 
+  // A flat row of T or O is the product of one row of each factor, so it sums to 1 exactly when every
+  // factor row does: a factor row that does not is reported at its <CondProb>.
+  void checkRow(const std::vector<std::pair<int, double>>& row, const Factor& f, const char* which,
+                const std::string& action, const std::string& state) const {
+    double sum = 0.0;
+    for (const auto& [value, p] : row) sum += p;
+    if (std::abs(sum - 1.0) > detail::kRowTolerance) {
+      fail(f.where, fmt::format("{}: action '{}', state '{}': row sums to {:.6g}, not 1 (this <CondProb>)", which,
+                                action, state, sum));
+    }
+  }
+
   void buildTransitions(Model& m) {
     const std::size_t nv = state_domains_.size();
     std::vector<ParentMap> maps;
@@ -701,6 +713,8 @@ class PomdpxReader {
       for (int s = 0; s < S_; ++s) {
         for (std::size_t i = 0; i < nv; ++i) {
           transition_factors_[i].row(offsetOf(maps[i], a, digits, none, none), lists[i]);
+          checkRow(lists[i], transition_factors_[i], "T", m.actions[static_cast<std::size_t>(a)],
+                   m.states[static_cast<std::size_t>(s)]);
         }
         product(lists, state_stride_, [&](int s2, double p) { b.add(s2, p); });
         b.endRow();
@@ -723,6 +737,8 @@ class PomdpxReader {
       for (int s2 = 0; s2 < S_; ++s2) {
         for (std::size_t j = 0; j < nv; ++j) {
           obs_factors_[j].row(offsetOf(maps[j], a, none, digits, none), lists[j]);
+          checkRow(lists[j], obs_factors_[j], "O", m.actions[static_cast<std::size_t>(a)],
+                   m.states[static_cast<std::size_t>(s2)]);
         }
         product(lists, obs_stride_, [&](int o, double p) { b.add(o, p); });
         b.endRow();

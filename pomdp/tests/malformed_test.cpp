@@ -187,8 +187,9 @@ INSTANTIATE_TEST_SUITE_P(
                                        "</Parameter></Func></RewardFunction>\n"),
              14, 66, "parameter type 'DD' is not supported"},
         Case{"UnknownElement", pomdpx(kGoodEntry, "<Horizon>5</Horizon>\n"), 14, 1, "unknown element <Horizon>"},
-        // Rows that do not sum to 1 are reported with the flat action and state.
-        Case{"RowSum", pomdpx("<Entry><Instance>go - -</Instance><ProbTable>1 0 0 0.5</ProbTable></Entry>"), 0, 0,
+        // Rows that do not sum to 1 are reported with the flat action and state, at the <CondProb> whose
+        // row it is: line 10, after the 25 characters of "<StateTransitionFunction>".
+        Case{"RowSum", pomdpx("<Entry><Instance>go - -</Instance><ProbTable>1 0 0 0.5</ProbTable></Entry>"), 10, 26,
              "T: action 'go', state 'b': row sums to 0.5"}));
 
 // ----- JSON -----
