@@ -588,19 +588,26 @@ void parseCbr(LineParser& p, od::value& v, RunLogStep& s) {
   if (seen != 3) p.failAt(at, "\"cbr\" needs case and outputs");
 }
 
-void checkQ(LineParser& p, const char* at, const RunLogStep& s, const RunLogHeader& h) {
+// What is wrong with the step's "q" decisions against the header's tables, or "" when nothing is
+// (every decision names a coordinator of its robot and is inside that coordinator's table).
+std::string qDecisionProblem(const RunLogStep& s, const RunLogHeader& h) {
   const auto& learners = h.robots[static_cast<std::size_t>(s.robot)].qlearners;
   for (const RunLogStep::QDecision& d : s.q) {
     if (d.learner >= static_cast<int>(learners.size())) {
-      p.failAt(at, fmt::format("\"q\": learner {} is not a QLEARN coordinator of robot {} (the header lists {})",
-                               d.learner, s.robot, learners.size()));
+      return fmt::format("\"q\": learner {} is not a QLEARN coordinator of robot {} (the header lists {})", d.learner,
+                         s.robot, learners.size());
     }
     const auto& l = learners[static_cast<std::size_t>(d.learner)];
     if (d.state >= l.states || d.action >= l.actions) {
-      p.failAt(at, fmt::format("\"q\": state {} / action {} out of range for learner {} ({} states, {} actions)",
-                               d.state, d.action, d.learner, l.states, l.actions));
+      return fmt::format("\"q\": state {} / action {} out of range for learner {} ({} states, {} actions)", d.state,
+                         d.action, d.learner, l.states, l.actions);
     }
   }
+  return {};
+}
+
+void checkQ(LineParser& p, const char* at, const RunLogStep& s, const RunLogHeader& h) {
+  if (std::string problem = qDecisionProblem(s, h); !problem.empty()) p.failAt(at, problem);
 }
 
 void parseHeader(LineParser& p, RunLogHeader& h) {
@@ -693,12 +700,7 @@ void parseStep(LineParser& p, RunLogStep& s, const RunLogHeader& h, bool full) {
                                           "safe_stop",   "halted",   "collisions",    "in_collision",
                                           "events",      "carrying", "num_obstacles", "num_objects"};
   Required req{kKeys};
-  s.obstacles.clear();
-  s.q.clear();
-  s.has_q = false;
-  s.triggers.clear();
-  s.lm.reset();
-  s.cbr.reset();
+  s.clearOptionalKeys();
   const char* q_at = nullptr;
   p.fields([&](std::string_view key, od::value& v) {
     if (!full && key.size() > 1 && key != "step" && key != "robot") {
@@ -911,18 +913,14 @@ class WriterShape {
           key(",\"carrying\":") && idOrNull(s.carrying) && key(",\"num_obstacles\":") && count(s.num_obstacles) &&
           key(",\"num_objects\":") && count(s.num_objects)))
       return false;
-    s.obstacles.clear();
-    s.q.clear();
-    s.has_q = false;
-    s.triggers.clear();
-    s.lm.reset();
-    s.cbr.reset();
+    s.clearOptionalKeys();
     if (key(",\"triggers\":[") && !triggers(s.triggers)) return false;
     if (key(",\"lm\":{\"goal\":") && !lm(s.lm.emplace())) return false;
     if (key(",\"cbr\":{\"case\":") && !cbr(s.cbr.emplace())) return false;
     if (key(",\"obstacles\":") && !LineParser::obstacleArrayAt(p_, end_, s.obstacles)) return false;
     if (key(",\"q\":[")) {
-      if (!(decisions(s.q) && decisionsInRange(s, h))) return false;  // out of range: the general path says so
+      // Out of the header's tables: the general path reports it.
+      if (!(decisions(s.q) && qDecisionProblem(s, h).empty())) return false;
       s.has_q = true;
     }
     return key("}") && p_ == end_;
@@ -1083,16 +1081,6 @@ class WriterShape {
              key(",\"action\":") && count(d.action) && key(",\"reward\":") && number(d.reward) &&
              key(",\"update\":") && boolean(d.update) && key("}");
     });
-  }
-  // checkQ's conditions: every decision names a coordinator of the header and is inside its table.
-  static bool decisionsInRange(const RunLogStep& s, const RunLogHeader& h) {
-    const auto& learners = h.robots[static_cast<std::size_t>(s.robot)].qlearners;
-    for (const RunLogStep::QDecision& d : s.q) {
-      if (d.learner >= static_cast<int>(learners.size())) return false;
-      const auto& l = learners[static_cast<std::size_t>(d.learner)];
-      if (d.state >= l.states || d.action >= l.actions) return false;
-    }
-    return true;
   }
   bool events(std::vector<RunLogStep::EventRec>& out) {
     return list(out, [this](RunLogStep::EventRec& e) {

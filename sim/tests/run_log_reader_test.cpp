@@ -796,21 +796,25 @@ void expectQEq(const RunLogStep& a, const RunLogStep& b) {
   }
 }
 
+// A log of qHeader() and `cycles` cycles of qStep() for both robots; returns the steps written.
+std::vector<RunLogStep> writeQLog(const std::string& path, int cycles, std::uint64_t seed) {
+  std::ofstream out(path, std::ios::binary);
+  RunLogWriter w(out);
+  w.header(qHeader());
+  std::mt19937_64 rng(seed);
+  std::vector<RunLogStep> written;
+  for (int c = 0; c < cycles; ++c)
+    for (int r = 0; r < 2; ++r) {
+      written.push_back(qStep(rng, c, r));
+      w.step(written.back());
+    }
+  w.footer(sampleSummary(cycles));
+  return written;
+}
+
 TEST(RunLogReaderQ, DecisionsAndLearnersReadBackInBothFieldModes) {
   const std::string path = tempPath("q_roundtrip.jsonl");
-  std::vector<RunLogStep> written;
-  {
-    std::ofstream out(path, std::ios::binary);
-    RunLogWriter w(out);
-    w.header(qHeader());
-    std::mt19937_64 rng(7);
-    for (int c = 0; c < 400; ++c)
-      for (int r = 0; r < 2; ++r) {
-        written.push_back(qStep(rng, c, r));
-        w.step(written.back());
-      }
-    w.footer(sampleSummary(400));
-  }
+  const std::vector<RunLogStep> written = writeQLog(path, 400, 7);
   for (RunLogFields fields : {RunLogFields::kAll, RunLogFields::kQLearning}) {
     RunLogReaderOptions opt;
     opt.fields = fields;
@@ -858,19 +862,7 @@ TEST(RunLogReaderQ, DecisionsAndLearnersReadBackInBothFieldModes) {
 // outside the header's tables leaves the line to the general path, which reports it.
 TEST(RunLogReaderQ, TheFastPathReadsDecisionsInBothFieldModes) {
   const std::string path = tempPath("q_fast.jsonl");
-  std::vector<RunLogStep> written;
-  {
-    std::ofstream out(path, std::ios::binary);
-    RunLogWriter w(out);
-    w.header(qHeader());
-    std::mt19937_64 rng(19);
-    for (int c = 0; c < 300; ++c)
-      for (int r = 0; r < 2; ++r) {
-        written.push_back(qStep(rng, c, r));
-        w.step(written.back());
-      }
-    w.footer(sampleSummary(300));
-  }
+  const std::vector<RunLogStep> written = writeQLog(path, 300, 19);
   auto readWith = [&](RunLogFields fields, bool fast, std::int64_t* fast_steps) {
     RunLogReaderOptions opt;
     opt.fields = fields;

@@ -25,8 +25,9 @@ class JsonScanner {
  public:
   explicit JsonScanner(std::string_view text) : t_(text) {}
 
+  static bool blank(char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; }
   std::size_t skipBlanks(std::size_t i) const {
-    while (i < t_.size() && (t_[i] == ' ' || t_[i] == '\t' || t_[i] == '\n' || t_[i] == '\r')) ++i;
+    while (i < t_.size() && blank(t_[i])) ++i;
     return i;
   }
   char at(std::size_t i) const { return i < t_.size() ? t_[i] : '\0'; }
@@ -57,9 +58,7 @@ class JsonScanner {
       }
       return i;
     }
-    while (i < t_.size() && t_[i] != ',' && t_[i] != '}' && t_[i] != ']' && t_[i] != ' ' && t_[i] != '\t' &&
-           t_[i] != '\n' && t_[i] != '\r')
-      ++i;
+    while (i < t_.size() && t_[i] != ',' && t_[i] != '}' && t_[i] != ']' && !blank(t_[i])) ++i;
     return i;
   }
 

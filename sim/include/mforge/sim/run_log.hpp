@@ -120,6 +120,17 @@ struct RunLogStep {
     std::array<double, 8> outputs{};
   };
   std::optional<CbrParams> cbr;
+
+  // Empties what a record may leave out (obstacles, q, triggers, lm, cbr): a reader reusing the step
+  // calls it before reading the next record.
+  void clearOptionalKeys() {
+    obstacles.clear();
+    q.clear();
+    has_q = false;
+    triggers.clear();
+    lm.reset();
+    cbr.reset();
+  }
 };
 
 // Receives a run's log as records instead of text (RunLogWriter's tap form).
