@@ -126,7 +126,7 @@ TEST(CasebaseCli, TuneShrinksAndReports) {
   ASSERT_EQ(t.code, 0);
   ASSERT_GE(nlohmann::json::parse(t.out)["cases"].get<int>(), 2);  // something to shrink
   const std::string opts = " --fields 2 --held-out 2 --evals 6 --size 40x30 --max-steps 500 --seed 2";
-  auto r = runMforge("casebase tune " + start + " -o " + out + " --keep 1" + opts + " --report " + report + " --json");
+  auto r = runMforge("casebase tune " + start + " -o " + out + " --keep 1" + opts + " --report " + report + " --json -j 1");
   ASSERT_EQ(r.code, 0) << r.out;
   auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["cases_out"].get<int>(), 1);
@@ -139,7 +139,8 @@ TEST(CasebaseCli, TuneShrinksAndReports) {
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);  // header + 4 rows
   EXPECT_NE(readText(report + "/casebase-tune.md").find("mforge casebase tune " + start), std::string::npos);
   EXPECT_EQ(readText(report + "/casebase-tune.svg").rfind("<svg", 0), 0u);
-  ASSERT_EQ(runMforge("casebase tune " + start + " -o " + again + " --keep 1" + opts + " --report " + report2).code, 0);
+  // The same bytes again, on 3 threads.
+  ASSERT_EQ(runMforge("casebase tune " + start + " -o " + again + " --keep 1" + opts + " --report " + report2 + " -j 3").code, 0);
   EXPECT_EQ(readText(out), readText(again));
   EXPECT_EQ(csv, readText(report2 + "/casebase-tune.csv"));
   EXPECT_EQ(readText(report + "/casebase-tune.svg"), readText(report2 + "/casebase-tune.svg"));
@@ -154,6 +155,7 @@ TEST(CasebaseCli, TuneShrinksAndReports) {
   EXPECT_EQ(runMforge("casebase tune " + start + " -o " + tmp("tune_y.json") + " --keep 2 3" + opts).code, 2);
   EXPECT_EQ(runMforge("casebase tune " + start + " -o " + tmp("tune_y.json") + " --algorithm nelder" + opts).code, 2);
   EXPECT_EQ(runMforge("casebase tune " + start + " -o " + tmp("tune_y.json") + " --evals 0" + opts).code, 2);
+  EXPECT_EQ(runMforge("casebase tune " + start + " -o " + tmp("tune_y.json") + " -j 999" + opts).code, 2);
 }
 
 }  // namespace

@@ -20,7 +20,7 @@ std::string freshDir(const std::string& name) {
 
 TEST(ExperimentCli, PomdpCostJsonHasTheHeadlineArrays) {
   const std::string dir = freshDir("pomdp-cost");
-  auto r = runMforge("experiment pomdp-cost --costs 0,100,1000,5000 --max-backups 500 --json -q -o " + dir);
+  auto r = runMforge("experiment pomdp-cost --costs 0,100,1000,5000 --max-backups 500 --json -q -j 1 -o " + dir);
   ASSERT_EQ(r.code, 0) << r.out;
   auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["costs"].size(), 4u);
@@ -31,13 +31,13 @@ TEST(ExperimentCli, PomdpCostJsonHasTheHeadlineArrays) {
   EXPECT_NEAR(j["pomdp_payoff"][1].get<double>(), j["baseline_payoff"][1].get<double>(), 1e-9);
   EXPECT_GT(j["pomdp_payoff"][3].get<double>(), j["baseline_payoff"][3].get<double>());
   EXPECT_TRUE(j["pomdp_at_least_baseline"].get<bool>());
-  // The artifacts exist, and a second run writes the same bytes.
+  // The artifacts exist, and a second run, on 3 threads, writes the same bytes.
   const std::string csv = readText(dir + "/pomdp-cost.csv"), svg = readText(dir + "/pomdp-cost.svg"),
                     md = readText(dir + "/pomdp-cost.md");
   EXPECT_NE(csv.find("cost_of_failure"), std::string::npos);
   EXPECT_NE(svg.find("</svg>"), std::string::npos);
   EXPECT_NE(md.find("| 5000 |"), std::string::npos);
-  ASSERT_EQ(runMforge("experiment pomdp-cost --costs 0,100,1000,5000 --max-backups 500 -q -o " + dir).code, 0);
+  ASSERT_EQ(runMforge("experiment pomdp-cost --costs 0,100,1000,5000 --max-backups 500 -q -j 3 -o " + dir).code, 0);
   EXPECT_EQ(readText(dir + "/pomdp-cost.csv"), csv);
   EXPECT_EQ(readText(dir + "/pomdp-cost.svg"), svg);
   EXPECT_EQ(readText(dir + "/pomdp-cost.md"), md);
@@ -59,6 +59,7 @@ TEST(ExperimentCli, LmSmallRunWritesEveryArtifact) {
 TEST(ExperimentCli, BadOptionsAreUsageErrors) {
   EXPECT_EQ(runMforge("experiment pomdp-cost --max-backups 0").code, 2);
   EXPECT_EQ(runMforge("experiment lm --runs 0").code, 2);
+  EXPECT_EQ(runMforge("experiment lm --jobs 257").code, 2);
   EXPECT_EQ(runMforge("experiment nosuch").code, 2);
 }
 
@@ -119,7 +120,7 @@ TEST(ExperimentCli, CbrHospitalCasebaseSmallRuns) {
   const std::string small = " --runs 2 --tune-fields 1 --tune-evals 2 --library-fields 1 --library-evals 2 --max-steps 800 -q";
   const std::string dir = freshDir("cbr");
   const std::string args = "experiment cbr --densities 0.05,0.1" + small + " -o " + dir;
-  auto r = runMforge(args + " --json");
+  auto r = runMforge(args + " --json -j 1");
   ASSERT_EQ(r.code, 0) << r.out;
   auto j = nlohmann::json::parse(r.out);
   for (const char* k : {"mean_improvement_distance_pct", "mean_improvement_steps_pct"}) EXPECT_TRUE(j.contains(k)) << k;
@@ -131,7 +132,9 @@ TEST(ExperimentCli, CbrHospitalCasebaseSmallRuns) {
     EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
   const std::string csv = readText(dir + "/cbr.csv"), md = readText(dir + "/cbr.md");
   EXPECT_NE(md.find("mforge experiment cbr --densities 0.05,0.1 --runs 2"), std::string::npos);
-  ASSERT_EQ(runMforge(args).code, 0);
+  // The --jobs value is not in the regenerating command, and 2 threads write the same bytes.
+  EXPECT_EQ(md.find("--jobs"), std::string::npos);
+  ASSERT_EQ(runMforge(args + " --jobs 2").code, 0);
   EXPECT_EQ(readText(dir + "/cbr.csv"), csv);
   EXPECT_EQ(readText(dir + "/cbr.md"), md);
   // The library it wrote reads back and runs as --cases.

@@ -19,6 +19,7 @@
 #include "mforge/sim/field.hpp"
 #include "mforge/sim/run.hpp"
 #include "mforge/sim/world.hpp"
+#include "mforge/support/parallel.hpp"
 
 namespace mforge::cli {
 
@@ -228,6 +229,7 @@ struct EvalArgs {
   int runs = 10;
   std::uint64_t seed = 1;
   std::int64_t max_steps = 3000;
+  unsigned jobs = 0;
   bool json = false;
 };
 
@@ -291,27 +293,30 @@ int runEval(const EvalArgs& a) {
     std::int64_t steps;
     double distance;
   };
-  std::vector<RunRow> rows;
-  for (int i = 0; i < a.runs; ++i) {
+  // The runs are independent (own seed, own field): on --jobs threads, rows in seed order.
+  auto ran = support::parallelMap<RunRow>(static_cast<std::size_t>(a.runs), a.jobs, [&](std::size_t i) -> Expected<RunRow> {
     std::uint64_t seed = a.seed + static_cast<std::uint64_t>(i);
     sim::World generated;
     if (field) {
-      fo.seed = seed;
-      auto w = sim::generateField(fo);
-      if (!w) return fail(w.error());
+      sim::FieldOptions fi = fo;
+      fi.seed = seed;
+      auto w = sim::generateField(fi);
+      if (!w) return w.error();
       generated = std::move(*w);
     }
     const sim::World& world = field ? generated : fixed;
     auto goal = worldGoal(world, field ? std::string("<generated field>") : a.world);
-    if (!goal) return fail(goal.error());
+    if (!goal) return goal.error();
     auto mission = cdl::loadMissionText(casebase::goToCbrMissionCdl(goal->x, goal->y), "<casebase eval mission>", libs);
-    if (!mission) return fail(mission.error());
+    if (!mission) return mission.error();
     sim::RunOptions o = base;
     o.seed = seed;
     auto run = sim::runMission(mission->mission, world, o);
-    if (!run) return fail(run.error());
-    rows.push_back(RunRow{seed, run->completed, run->steps, run->distance});
-  }
+    if (!run) return run.error();
+    return RunRow{seed, run->completed, run->steps, run->distance};
+  });
+  if (!ran) return fail(ran.error());
+  const std::vector<RunRow>& rows = *ran;
   int solved = 0;
   double steps = 0.0, distance = 0.0;
   for (const RunRow& r : rows)
@@ -363,6 +368,7 @@ struct TuneArgs {
   std::int64_t max_steps = 3000;
   std::string size = "100x100";
   std::string report;
+  unsigned jobs = 0;
   bool json = false;
 };
 
@@ -416,6 +422,7 @@ int runTune(const TuneArgs& a) {
   o.evals = a.evals;
   o.seed = a.seed;
   o.max_steps = a.max_steps;
+  o.jobs = a.jobs;
   if (a.algorithm == "bobyqa") o.algorithm = casebase::TuneAlgorithm::kBobyqa;
   else if (a.algorithm == "cobyla") o.algorithm = casebase::TuneAlgorithm::kCobyla;
   else return fail(Error{ErrorCode::kUsage, fmt::format("--algorithm expects bobyqa or cobyla, got '{}'", a.algorithm), {}});
@@ -524,6 +531,9 @@ void registerCasebaseCommands(CLI::App& app, Dispatcher& dispatcher) {
   eval->add_option("--seed", e->seed, "First seed")->capture_default_str();
   eval->add_option("--max-steps", e->max_steps, "Cycles before a run counts as unsolved")
       ->capture_default_str()->check(CLI::Range(std::int64_t{1}, std::int64_t{100'000'000}));
+  eval->add_option("-j,--jobs", e->jobs, "Threads for the runs (0: every hardware thread); the results do not depend on it")
+      ->capture_default_str()
+      ->check(CLI::Range(0u, 256u));
   eval->add_flag("--json", e->json, "Print a JSON summary on stdout");
   dispatcher.bind(eval, [e] { return runEval(*e); });
 
@@ -542,6 +552,9 @@ void registerCasebaseCommands(CLI::App& app, Dispatcher& dispatcher) {
   tn->add_option("--max-steps", u->max_steps, "Cycles before a run counts as unsolved")
       ->capture_default_str()->check(CLI::Range(std::int64_t{1}, std::int64_t{100'000'000}));
   tn->add_option("--size", u->size, "Field size WxH (m); start (5, H/2), goal (W-5, H/2)")->capture_default_str();
+  tn->add_option("-j,--jobs", u->jobs, "Threads for the runs (0: every hardware thread); the results do not depend on it")
+      ->capture_default_str()
+      ->check(CLI::Range(0u, 256u));
   tn->add_option("--report", u->report, "Write casebase-tune.{csv,md,svg} (library size vs performance) here");
   tn->add_flag("--json", u->json, "Print a JSON summary on stdout");
   dispatcher.bind(tn, [u] { return runTune(*u); });

@@ -31,6 +31,7 @@ struct CommonArgs {
   bool json = false;
   bool quiet = false;
   unsigned long long seed = 1;
+  unsigned jobs = 0;
 };
 
 void addCommon(CLI::App* cmd, CommonArgs& a) {
@@ -38,6 +39,10 @@ void addCommon(CLI::App* cmd, CommonArgs& a) {
   cmd->add_flag("--json", a.json, "Print the headline figures as one JSON object");
   cmd->add_flag("-q,--quiet", a.quiet, "No progress lines on stderr");
   cmd->add_option("--seed", a.seed, "Seed of every random choice")->capture_default_str();
+  cmd->add_option("-j,--jobs", a.jobs, "Threads for the independent runs (0: every hardware thread); the outputs do not "
+                  "depend on it")
+      ->capture_default_str()
+      ->check(CLI::Range(0u, 256u));
 }
 
 std::function<void(const std::string&)> progressPrinter(const CommonArgs& a) {
@@ -91,6 +96,7 @@ int runPomdpCostCommand(const PomdpCostArgs& a) {
   config.precision = a.precision;
   config.max_nodes = a.max_nodes;
   config.seed = a.common.seed;
+  config.jobs = a.common.jobs;
   config.progress = progressPrinter(a.common);
   if (!a.model.empty()) {
     auto text = readFile(a.model);
@@ -157,6 +163,7 @@ int runLmCommand(const LmArgs& a) {
   config.runs = a.runs;
   config.max_steps = a.max_steps;
   config.seed = a.common.seed;
+  config.jobs = a.common.jobs;
   config.progress = progressPrinter(a.common);
   auto result = runLm(config);
   if (!result) return fail(result.error());
@@ -229,6 +236,7 @@ int runQlearnCommand(const QlearnArgs& a) {
   config.max_steps = a.max_steps;
   config.gamma = a.gamma;
   config.seed = a.common.seed;
+  config.jobs = a.common.jobs;
   config.progress = progressPrinter(a.common);
   auto result = runQlearn(config);
   if (!result) return fail(result.error());
@@ -327,6 +335,7 @@ Expected<std::string> cbrCommon(const CbrArgs& a, CbrSetup& setup, LibraryConfig
                                 std::optional<casebase::CaseLibrary>& cases, std::string& cases_name) {
   setup.max_steps = a.max_steps;
   setup.seed = a.common.seed;
+  setup.jobs = a.common.jobs;
   library.tune_fields = a.library_fields;
   library.evals = a.library_evals;
   std::string flags = fmt::format("--max-steps {} --seed {}", a.max_steps, a.common.seed);

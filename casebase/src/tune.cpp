@@ -14,6 +14,7 @@
 #include "mforge/runtime/cbr.hpp"
 #include "mforge/sim/field.hpp"
 #include "mforge/sim/run.hpp"
+#include "mforge/support/parallel.hpp"
 
 namespace mforge::casebase {
 
@@ -38,21 +39,25 @@ struct Setup {
 
 Expected<FieldSet> makeFields(const TuneOptions& o, std::uint64_t first_seed, int per_density) {
   FieldSet set;
+  std::vector<double> densities;
   for (std::size_t d = 0; d < o.densities.size(); ++d)
     for (int i = 0; i < per_density; ++i) {
-      sim::FieldOptions fo;
-      fo.density = o.densities[d];
-      fo.width = o.width;
-      fo.height = o.height;
-      fo.start = sim::Vec2{5.0, o.height / 2.0};
-      fo.goal = sim::Vec2{o.width - 5.0, o.height / 2.0};
+      densities.push_back(o.densities[d]);
       // Densities get disjoint seed ranges, so adding one leaves the others' fields as they were.
-      fo.seed = first_seed + static_cast<std::uint64_t>(d) * 10'000ULL + static_cast<std::uint64_t>(i);
-      auto w = sim::generateField(fo);
-      if (!w) return w.error();
-      set.worlds.push_back(std::move(*w));
-      set.seeds.push_back(fo.seed);
+      set.seeds.push_back(first_seed + static_cast<std::uint64_t>(d) * 10'000ULL + static_cast<std::uint64_t>(i));
     }
+  auto worlds = support::parallelMap<sim::World>(set.seeds.size(), o.jobs, [&](std::size_t k) {
+    sim::FieldOptions fo;
+    fo.density = densities[k];
+    fo.width = o.width;
+    fo.height = o.height;
+    fo.start = sim::Vec2{5.0, o.height / 2.0};
+    fo.goal = sim::Vec2{o.width - 5.0, o.height / 2.0};
+    fo.seed = set.seeds[k];
+    return sim::generateField(fo);
+  });
+  if (!worlds) return worlds.error();
+  set.worlds = std::move(*worlds);
   return set;
 }
 
@@ -63,18 +68,27 @@ Expected<TuneScore> evaluate(const Setup& s, const CaseLibrary& lib, const Field
   base.mission_path = "<casebase tune>";
   if (lib.numRegions() != 0) base.cbr.features.num_regions = lib.numRegions();
   base.cbr_cases = toRuntimeCases(lib);
-  TuneScore score;
-  double steps = 0.0, distance = 0.0;
-  for (std::size_t i = 0; i < fields.worlds.size(); ++i) {
+  struct Outcome {
+    bool completed = false;
+    std::int64_t steps = 0;
+    double distance = 0.0;
+  };
+  auto runs = support::parallelMap<Outcome>(fields.worlds.size(), s.options.jobs, [&](std::size_t i) -> Expected<Outcome> {
     sim::RunOptions o = base;
     o.seed = fields.seeds[i];
     auto run = sim::runMission(s.mission, fields.worlds[i], o);
     if (!run) return run.error();
+    return Outcome{run->completed, run->steps, run->distance};
+  });
+  if (!runs) return runs.error();
+  TuneScore score;
+  double steps = 0.0, distance = 0.0;
+  for (const Outcome& run : *runs) {  // in field order, so the sums do not depend on the threads
     ++score.runs;
-    if (run->completed) {
+    if (run.completed) {
       ++score.solved;
-      steps += static_cast<double>(run->steps);
-      distance += run->distance;
+      steps += static_cast<double>(run.steps);
+      distance += run.distance;
     }
   }
   if (score.solved > 0) {

@@ -17,6 +17,7 @@
 #include "mforge/sim/field.hpp"
 #include "mforge/sim/run.hpp"
 #include "mforge/support/format.hpp"
+#include "mforge/support/parallel.hpp"
 
 namespace mforge::experiments {
 
@@ -192,6 +193,14 @@ Expected<sim::World> cbrField(const CbrSetup& setup, double density, std::uint64
   return sim::generateField(fo);
 }
 
+Expected<std::vector<sim::World>> cbrFields(const CbrSetup& setup, const std::vector<double>& densities,
+                                            const std::vector<std::uint64_t>& seeds) {
+  if (densities.size() != seeds.size())
+    return Error{ErrorCode::kInternal, "cbrFields: one density per seed", {}};
+  return support::parallelMap<sim::World>(seeds.size(), setup.jobs,
+                                          [&](std::size_t i) { return cbrField(setup, densities[i], seeds[i]); });
+}
+
 std::string cbrGotoMissionCdl(const StaticParams& p, const CbrSetup& setup) {
   return missionCdl("GoTo with static parameters",
                     {{"move_to_location_gain", formatDouble(p.goal_gain)},
@@ -218,19 +227,17 @@ double routeLength(const CbrSetup& s) { return std::hypot(s.goal.x - s.start.x, 
 
 namespace {
 
+// One run per world (run seed seeds[i]), on up to `jobs` threads; outcomes in world order.
 Expected<std::vector<RunOutcome>> runMissionOn(const runtime::Mission& mission, const sim::RunOptions& base,
                                                const std::vector<sim::World>& worlds,
-                                               const std::vector<std::uint64_t>& seeds, sim::Vec2 goal) {
-  std::vector<RunOutcome> out;
-  out.reserve(worlds.size());
-  for (std::size_t i = 0; i < worlds.size(); ++i) {
+                                               const std::vector<std::uint64_t>& seeds, sim::Vec2 goal, unsigned jobs) {
+  return support::parallelMap<RunOutcome>(worlds.size(), jobs, [&](std::size_t i) -> Expected<RunOutcome> {
     sim::RunOptions ro = base;
     ro.seed = seeds[i];
     auto run = sim::runMission(mission, worlds[i], ro);
     if (!run) return run.error();
-    out.push_back(outcomeOf(*run, goal));
-  }
-  return out;
+    return outcomeOf(*run, goal);
+  });
 }
 
 }  // namespace
@@ -241,7 +248,7 @@ Expected<std::vector<RunOutcome>> runStaticSystem(const StaticParams& params, co
   if (!mission) return mission.error();
   sim::RunOptions ro;
   ro.max_steps = setup.max_steps;
-  return runMissionOn(*mission, ro, worlds, seeds, setup.goal);
+  return runMissionOn(*mission, ro, worlds, seeds, setup.goal, setup.jobs);
 }
 
 Expected<std::vector<RunOutcome>> runCbrSystem(const casebase::CaseLibrary& library, const std::vector<sim::World>& worlds,
@@ -252,7 +259,7 @@ Expected<std::vector<RunOutcome>> runCbrSystem(const casebase::CaseLibrary& libr
   ro.max_steps = setup.max_steps;
   if (library.numRegions() != 0) ro.cbr.features.num_regions = library.numRegions();
   ro.cbr_cases = casebase::toRuntimeCases(library);
-  return runMissionOn(*mission, ro, worlds, seeds, setup.goal);
+  return runMissionOn(*mission, ro, worlds, seeds, setup.goal, setup.jobs);
 }
 
 Expected<TunedStatic> tuneStatic(const std::vector<sim::World>& fields, const std::vector<std::uint64_t>& run_seeds,
@@ -403,16 +410,16 @@ Expected<BuiltLibrary> buildCbrLibrary(const CbrSetup& setup, const LibraryConfi
                          built.train.forgotten));
 
   // 2. The outputs: the rule's 10 values, tuned on training fields of every density.
-  std::vector<sim::World> fields;
+  std::vector<double> field_densities;
   std::vector<std::uint64_t> seeds;
   for (std::size_t di = 0; di < config.densities.size(); ++di)
     for (int k = 0; k < config.tune_fields; ++k) {
-      std::uint64_t seed = cbrFieldSeed(setup, FieldUse::kTrain, static_cast<int>(di), 2000 + k);
-      auto world = cbrField(setup, config.densities[di], seed);
-      if (!world) return world.error();
-      fields.push_back(std::move(*world));
-      seeds.push_back(seed);
+      field_densities.push_back(config.densities[di]);
+      seeds.push_back(cbrFieldSeed(setup, FieldUse::kTrain, static_cast<int>(di), 2000 + k));
     }
+  auto generated = cbrFields(setup, field_densities, seeds);
+  if (!generated) return generated.error();
+  const std::vector<sim::World>& fields = *generated;
   const rt::CbrConfig cbr;
   // The search space: open and blocked on the unit cube of the bounds, and with `motion` the stuck
   // offsets on the unit cube of [-range / 2, range / 2] (0.5 is no offset).
@@ -551,23 +558,16 @@ Expected<CbrExpResult> runCbrExperiment(const CbrExpConfig& config) {
     CbrDensityResult dr;
     dr.density = density;
     // The baseline's tuning fields (training seeds 0 ... fields - 1) and the test fields.
-    std::vector<sim::World> train, test;
     std::vector<std::uint64_t> train_seeds, test_seeds;
-    for (int k = 0; k < config.tune.fields; ++k) {
-      std::uint64_t seed = cbrFieldSeed(config.setup, FieldUse::kTrain, static_cast<int>(di), k);
-      auto w = cbrField(config.setup, density, seed);
-      if (!w) return w.error();
-      train.push_back(std::move(*w));
-      train_seeds.push_back(seed);
-    }
-    for (int k = 0; k < config.runs; ++k) {
-      std::uint64_t seed = testSeed(config, static_cast<int>(di), k);
-      auto w = cbrField(config.setup, density, seed);
-      if (!w) return w.error();
-      test.push_back(std::move(*w));
-      test_seeds.push_back(seed);
-    }
-    auto tuned = tuneStatic(train, train_seeds, config.setup, config.tune);
+    for (int k = 0; k < config.tune.fields; ++k)
+      train_seeds.push_back(cbrFieldSeed(config.setup, FieldUse::kTrain, static_cast<int>(di), k));
+    for (int k = 0; k < config.runs; ++k) test_seeds.push_back(testSeed(config, static_cast<int>(di), k));
+    auto train = cbrFields(config.setup, std::vector<double>(train_seeds.size(), density), train_seeds);
+    if (!train) return train.error();
+    auto generated = cbrFields(config.setup, std::vector<double>(test_seeds.size(), density), test_seeds);
+    if (!generated) return generated.error();
+    const std::vector<sim::World>& test = *generated;
+    auto tuned = tuneStatic(*train, train_seeds, config.setup, config.tune);
     if (!tuned) return tuned.error();
     dr.tuned = *tuned;
     auto st = runStaticSystem(dr.tuned.params, test, test_seeds, config.setup);

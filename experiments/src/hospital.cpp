@@ -12,6 +12,7 @@
 #include "mforge/sim/run.hpp"
 #include "mforge/sim/svg.hpp"
 #include "mforge/support/format.hpp"
+#include "mforge/support/parallel.hpp"
 
 namespace mforge::experiments {
 
@@ -88,22 +89,19 @@ Expected<HospitalResult> runHospital(const HospitalConfig& config) {
   auto library = givenOrBuiltLibrary(config.cases, config.setup, config.library, config.progress, result.built);
   if (!library) return library.error();
   result.library = std::move(*library);
-  std::vector<sim::World> train, test;
   std::vector<std::uint64_t> train_seeds;
-  for (int k = 0; k < config.train_worlds; ++k) {
-    std::uint64_t seed = config.setup.seed + kTrainBase + static_cast<std::uint64_t>(k);
-    auto w = hospitalWorld(config, seed);
-    if (!w) return w.error();
-    train.push_back(std::move(*w));
-    train_seeds.push_back(seed);
-  }
-  for (int k = 0; k < config.worlds; ++k) {
-    std::uint64_t seed = config.setup.seed + kTestBase + static_cast<std::uint64_t>(k);
-    auto w = hospitalWorld(config, seed);
-    if (!w) return w.error();
-    test.push_back(std::move(*w));
-    result.seeds.push_back(seed);
-  }
+  for (int k = 0; k < config.train_worlds; ++k)
+    train_seeds.push_back(config.setup.seed + kTrainBase + static_cast<std::uint64_t>(k));
+  for (int k = 0; k < config.worlds; ++k) result.seeds.push_back(config.setup.seed + kTestBase + static_cast<std::uint64_t>(k));
+  auto worldsOf = [&](const std::vector<std::uint64_t>& seeds) {
+    return support::parallelMap<sim::World>(seeds.size(), config.setup.jobs,
+                                            [&](std::size_t i) { return hospitalWorld(config, seeds[i]); });
+  };
+  auto train_worlds = worldsOf(train_seeds);
+  if (!train_worlds) return train_worlds.error();
+  auto test_worlds = worldsOf(result.seeds);
+  if (!test_worlds) return test_worlds.error();
+  const std::vector<sim::World>&train = *train_worlds, &test = *test_worlds;
   StaticTuneConfig tc;
   tc.fields = config.train_worlds;
   tc.evals = config.tune_evals;

@@ -13,6 +13,7 @@
 #include "mforge/sim/field.hpp"
 #include "mforge/sim/run.hpp"
 #include "mforge/support/format.hpp"
+#include "mforge/support/parallel.hpp"
 
 namespace mforge::experiments {
 
@@ -138,16 +139,19 @@ Expected<LmResult> runLm(const LmConfig& config) {
       LmCell cell;
       cell.set = static_cast<int>(si);
       cell.series = static_cast<int>(k);
-      for (int r = 0; r < config.runs; ++r) {
-        sim::RunOptions ro;
-        ro.seed = config.seed + static_cast<std::uint64_t>(r);
-        ro.max_steps = config.max_steps;
-        ro.lm_strategy = series.strategy;
-        ro.lm_max_persistence = series.max_persistence;
-        auto run = sim::runMission(missions[k], *world, ro);
-        if (!run) return run.error();
-        cell.runs.push_back({run->completed, run->steps, run->distance, run->collisions});
-      }
+      auto runs = support::parallelMap<LmRun>(
+          static_cast<std::size_t>(config.runs), config.jobs, [&](std::size_t r) -> Expected<LmRun> {
+            sim::RunOptions ro;
+            ro.seed = config.seed + static_cast<std::uint64_t>(r);
+            ro.max_steps = config.max_steps;
+            ro.lm_strategy = series.strategy;
+            ro.lm_max_persistence = series.max_persistence;
+            auto run = sim::runMission(missions[k], *world, ro);
+            if (!run) return run.error();
+            return LmRun{run->completed, run->steps, run->distance, run->collisions};
+          });
+      if (!runs) return runs.error();
+      cell.runs = std::move(*runs);
       summarise(cell);
       if (config.progress)
         config.progress(fmt::format("lm: set {} (density {}), {}: {}/{} completed", set.name,

@@ -11,6 +11,7 @@
 #include "mforge/pomdp/policy_graph.hpp"
 #include "mforge/pomdp/solver.hpp"
 #include "mforge/support/format.hpp"
+#include "mforge/support/parallel.hpp"
 
 namespace mforge::experiments {
 
@@ -129,24 +130,30 @@ Expected<PomdpCostResult> runPomdpCost(const PomdpCostConfig& config) {
   result.baseline_nodes = reference->graph.size();
   result.baseline_quiet_path = quietPath(*model, reference->graph, config.path_observation);
 
-  for (double cost : config.costs) {
-    const Model m = withFailureCost(*model, failure_rules, cost);
-    auto plan = solvePlan(m, config);
-    if (!plan) return plan.error();
-    auto baseline = pomdp::evaluateExact(m, reference->graph);
-    if (!baseline) return baseline.error();
-    PomdpCostPoint p;
-    p.cost = cost;
-    p.pomdp_payoff = plan->value;
-    p.baseline_payoff = baseline->start_value;
-    p.upper_bound = plan->upper;
-    p.pomdp_nodes = plan->graph.size();
-    p.quiet_path = quietPath(m, plan->graph, config.path_observation);
-    if (config.progress)
-      config.progress(fmt::format("pomdp-cost: cost {}: POMDP plan {:.3f} ({} nodes), baseline {:.3f}", cost,
+  // Each cost is its own model and solve (on config.jobs threads); progress lines come in cost order.
+  auto points = support::parallelMap<PomdpCostPoint>(
+      config.costs.size(), config.jobs, [&](std::size_t i) -> Expected<PomdpCostPoint> {
+        const double cost = config.costs[i];
+        const Model m = withFailureCost(*model, failure_rules, cost);
+        auto plan = solvePlan(m, config);
+        if (!plan) return plan.error();
+        auto baseline = pomdp::evaluateExact(m, reference->graph);
+        if (!baseline) return baseline.error();
+        PomdpCostPoint p;
+        p.cost = cost;
+        p.pomdp_payoff = plan->value;
+        p.baseline_payoff = baseline->start_value;
+        p.upper_bound = plan->upper;
+        p.pomdp_nodes = plan->graph.size();
+        p.quiet_path = quietPath(m, plan->graph, config.path_observation);
+        return p;
+      });
+  if (!points) return points.error();
+  result.points = std::move(*points);
+  if (config.progress)
+    for (const PomdpCostPoint& p : result.points)
+      config.progress(fmt::format("pomdp-cost: cost {}: POMDP plan {:.3f} ({} nodes), baseline {:.3f}", p.cost,
                                   p.pomdp_payoff, p.pomdp_nodes, p.baseline_payoff));
-    result.points.push_back(std::move(p));
-  }
   return result;
 }
 

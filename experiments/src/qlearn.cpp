@@ -10,6 +10,7 @@
 #include "mforge/experiments/svg_plot.hpp"
 #include "mforge/runtime/program.hpp"
 #include "mforge/support/format.hpp"
+#include "mforge/support/parallel.hpp"
 #include "mforge/support/splitmix.hpp"
 
 namespace mforge::experiments {
@@ -81,14 +82,18 @@ Expected<std::pair<QlearnPoint, std::vector<char>>> evaluate(const runtime::Miss
   std::vector<char> caught;
   int n = 0;
   double steps = 0;
-  for (int j = 0; j < config.eval_runs; ++j) {
-    auto out = runEpisode(mission, world, qlearnEpisode(config.seed + kEvalSeedBase + static_cast<std::uint64_t>(j), config),
+  // The episodes are independent (the tables are frozen): run them on config.jobs threads.
+  auto outs = support::parallelMap<EpisodeOutcome>(
+      static_cast<std::size_t>(config.eval_runs), config.jobs, [&](std::size_t j) {
+        return runEpisode(mission, world, qlearnEpisode(config.seed + kEvalSeedBase + static_cast<std::uint64_t>(j), config),
                           config, tables);
-    if (!out) return out.error();
-    caught.push_back(out->caught ? 1 : 0);
-    if (out->caught) {
+      });
+  if (!outs) return outs.error();
+  for (const EpisodeOutcome& out : *outs) {
+    caught.push_back(out.caught ? 1 : 0);
+    if (out.caught) {
       ++n;
-      steps += static_cast<double>(out->steps);
+      steps += static_cast<double>(out.steps);
     }
   }
   p.success = static_cast<double>(n) / config.eval_runs;

@@ -211,7 +211,7 @@ TEST(CbrExperiment, TestAndTrainingFieldsNeverShareASeed) {
         ASSERT_NE(cbrFieldSeed(s, FieldUse::kTest, d, k), cbrFieldSeed(s, FieldUse::kTrain, d, j));
 }
 
-TEST(CbrExperiment, SmallRunIsConsistentAndByteIdentical) {
+TEST(CbrExperiment, SmallRunIsConsistentAndByteIdenticalWhateverTheThreadCount) {
   CbrExpConfig c = tinyConfig();
   auto a = runCbrExperiment(c);
   ASSERT_TRUE(a) << a.error().str();
@@ -232,7 +232,9 @@ TEST(CbrExperiment, SmallRunIsConsistentAndByteIdentical) {
   EXPECT_EQ(a->static_solved, static_solved);
   EXPECT_EQ(cbrTable(*a, c).rows.size(), 2u);
   EXPECT_EQ(cbrRunsTable(*a, c).rows.size(), 2u * 3u * 2u);
-  auto b = runCbrExperiment(c);
+  CbrExpConfig threaded = c;
+  threaded.setup.jobs = 2;
+  auto b = runCbrExperiment(threaded);
   ASSERT_TRUE(b);
   EXPECT_EQ(toCsv(cbrTable(*a, c)), toCsv(cbrTable(*b, c)));
   EXPECT_EQ(toCsv(cbrRunsTable(*a, c)), toCsv(cbrRunsTable(*b, c)));
@@ -309,9 +311,11 @@ TEST(HospitalExperiment, BandsHaveTheirOwnDensities) {
   EXPECT_NE(other->obstacles, w->obstacles);
 }
 
-TEST(HospitalExperiment, SmallRunIsByteIdentical) {
+TEST(HospitalExperiment, SmallRunIsByteIdenticalWhateverTheThreadCount) {
   HospitalConfig h = tinyHospital();
-  auto a = runHospital(h), b = runHospital(h);
+  HospitalConfig threaded = h;
+  threaded.setup.jobs = 2;
+  auto a = runHospital(h), b = runHospital(threaded);
   ASSERT_TRUE(a) << a.error().str();
   ASSERT_TRUE(b);
   ASSERT_EQ(a->static_runs.size(), 2u);

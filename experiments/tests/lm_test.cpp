@@ -68,9 +68,11 @@ TEST(LmExperiment, EmptyFieldIsCompletedByEverySeries) {
   }
 }
 
-TEST(LmExperiment, OutputsAreByteIdenticalForTheSameSeed) {
+TEST(LmExperiment, OutputsAreByteIdenticalForTheSameSeedWhateverTheThreadCount) {
   LmConfig c = tinyConfig();
-  auto a = runLm(c), b = runLm(c);
+  LmConfig threaded = c;
+  threaded.jobs = 3;
+  auto a = runLm(c), b = runLm(threaded);
   ASSERT_TRUE(a && b);
   EXPECT_EQ(toCsv(lmTable(*a, c)), toCsv(lmTable(*b, c)));
   EXPECT_EQ(toCsv(lmRunsTable(*a, c)), toCsv(lmRunsTable(*b, c)));

@@ -61,8 +61,10 @@ TEST(PomdpCost, ResolvedPlanNeverLosesToTheBaseline) {
   EXPECT_GT(r->points[2].pomdp_payoff, r->points[2].baseline_payoff + 1.0);
 }
 
-TEST(PomdpCost, ArtifactsAreDeterministic) {
-  auto a = runPomdpCost(smallConfig()), b = runPomdpCost(smallConfig());
+TEST(PomdpCost, ArtifactsAreDeterministicWhateverTheThreadCount) {
+  PomdpCostConfig threaded = smallConfig();
+  threaded.jobs = 2;
+  auto a = runPomdpCost(smallConfig()), b = runPomdpCost(threaded);
   ASSERT_TRUE(a && b);
   EXPECT_EQ(toCsv(pomdpCostTable(*a)), toCsv(pomdpCostTable(*b)));
   EXPECT_EQ(pomdpCostSvg(*a), pomdpCostSvg(*b));

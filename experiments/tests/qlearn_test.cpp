@@ -23,10 +23,12 @@ QlearnConfig smallConfig() {
   return c;
 }
 
-TEST(QlearnExperiment, SameSeedSameBytes) {
+TEST(QlearnExperiment, SameSeedSameBytesWhateverTheThreadCount) {
   QlearnConfig c = smallConfig();
+  QlearnConfig threaded = c;
+  threaded.jobs = 3;
   auto a = runQlearn(c);
-  auto b = runQlearn(c);
+  auto b = runQlearn(threaded);
   ASSERT_TRUE(a) << a.error().str();
   ASSERT_TRUE(b) << b.error().str();
   EXPECT_EQ(toCsv(qlearnTable(*a, c)), toCsv(qlearnTable(*b, c)));

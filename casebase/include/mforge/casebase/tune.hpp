@@ -38,6 +38,7 @@ struct TuneOptions {
   std::uint64_t seed = 1;
   std::int64_t max_steps = 3000;  // cycles before a run counts as unsolved
   double width = 100.0, height = 100.0;  // field size; start (5, H/2), goal (W - 5, H/2)
+  unsigned jobs = 1;  // threads for the runs (support::resolveJobs: 0 = the machine's); results do not depend on it
   Expected<void> validate() const;  // kUsage errors naming the option
 };
 

@@ -47,6 +47,10 @@ struct CbrSetup {
   double radius_min = 0.5, radius_max = 2.0;
   std::int64_t max_steps = 3000;
   std::uint64_t seed = 1;
+  // Threads for the independent runs (support::resolveJobs: 0 = the machine's). Not part of the
+  // results: every run has its own seed and lands in its own slot, so outputs are byte-identical
+  // for every value.
+  unsigned jobs = 1;
   Expected<void> validate() const;
 };
 
@@ -56,6 +60,9 @@ std::uint64_t cbrFieldSeed(const CbrSetup& setup, FieldUse use, int density_inde
 // Validation fields: training seeds past every tuning and logging field (k >= 5000).
 std::uint64_t cbrValidationSeed(const CbrSetup& setup, int density_index, int k);
 Expected<sim::World> cbrField(const CbrSetup& setup, double density, std::uint64_t seed);
+// cbrField for each (density, seed) pair, generated on setup.jobs threads, in the seeds' order.
+Expected<std::vector<sim::World>> cbrFields(const CbrSetup& setup, const std::vector<double>& densities,
+                                            const std::vector<std::uint64_t>& seeds);
 
 // GoTo from the start to the goal with the given parameters (margin 0.5 m, DRIVE base_vel 0.2,
 // max_vel 0.5, AtGoal within goal_tolerance), and GoTo_CBR on the same route.

@@ -46,6 +46,8 @@ struct LmConfig {
   sim::Vec2 start{5, 50}, goal{95, 50};
   double goal_tolerance = 1.0;
   std::function<void(const std::string&)> progress;  // one line per (set, series) (may be empty)
+  // Threads for the runs (support::resolveJobs: 0 = the machine's); the results do not depend on it.
+  unsigned jobs = 1;
 
   Expected<void> validate() const;
 };

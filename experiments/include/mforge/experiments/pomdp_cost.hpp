@@ -36,6 +36,8 @@ struct PomdpCostConfig {
   // (or, after an action that cannot produce it, the action's first possible observation).
   std::string path_observation = "quiet";
   std::function<void(const std::string&)> progress;  // one line per cost (may be empty)
+  // Threads for the costs' solves (support::resolveJobs: 0 = the machine's); the results do not depend on it.
+  unsigned jobs = 1;
 
   Expected<void> validate() const;
 };

@@ -38,6 +38,8 @@ struct QlearnConfig {
   // target's phase uniform along its whole route.
   double start_x_lo = 5, start_x_hi = 95, start_y_lo = 5, start_y_hi = 25;
   std::function<void(const std::string&)> progress;  // one line per evaluation (may be empty)
+  // Threads for the evaluation episodes (support::resolveJobs: 0 = the machine's); the results do not depend on it.
+  unsigned jobs = 1;
 
   Expected<void> validate() const;
 };
