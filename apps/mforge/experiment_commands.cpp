@@ -428,6 +428,9 @@ int runCbrCommand(const CbrArgs& a) {
     j["experiment"] = "cbr";
     j["mean_improvement_distance_pct"] = nullable(result->mean_improvement_distance_pct[0]);
     j["mean_improvement_steps_pct"] = nullable(result->mean_improvement_steps_pct[0]);
+    const ImprovementInterval& ci = result->improvement_interval[0];
+    j["mean_improvement_distance_pct_ci95"] = {nullable(ci.distance_lo), nullable(ci.distance_hi)};
+    j["mean_improvement_steps_pct_ci95"] = {nullable(ci.steps_lo), nullable(ci.steps_hi)};
     j["cbr_solved"] = result->solved[0];
     j["static_solved"] = result->static_solved;
     j["cbr_never_solves_fewer"] = static_cast<bool>(result->never_fewer[0]);
@@ -507,6 +510,8 @@ int runHospitalCommand(const CbrArgs& a) {
     j["experiment"] = "hospital";
     j["improvement_distance_pct"] = nullable(c.improvement_distance_pct);
     j["improvement_steps_pct"] = nullable(c.improvement_steps_pct);
+    j["improvement_distance_pct_ci95"] = {nullable(result->interval.distance_lo), nullable(result->interval.distance_hi)};
+    j["improvement_steps_pct_ci95"] = {nullable(result->interval.steps_lo), nullable(result->interval.steps_hi)};
     j["cbr_solved"] = c.solved;
     j["static_solved"] = c.static_solved;
     j["common_runs"] = c.common;

@@ -18,6 +18,7 @@
 #include "mforge/sim/run.hpp"
 #include "mforge/support/format.hpp"
 #include "mforge/support/parallel.hpp"
+#include "mforge/support/splitmix.hpp"
 
 namespace mforge::experiments {
 
@@ -508,6 +509,61 @@ Comparison compareRuns(const std::vector<RunOutcome>& system, const std::vector<
   return c;
 }
 
+MeanImprovement meanImprovement(const std::vector<std::vector<RunOutcome>>& system,
+                                const std::vector<std::vector<RunOutcome>>& baseline) {
+  MeanImprovement m;
+  for (std::size_t b = 0; b < system.size() && b < baseline.size(); ++b) {
+    const Comparison c = compareRuns(system[b], baseline[b]);
+    if (c.common == 0) continue;
+    ++m.blocks;
+    m.distance_pct += c.improvement_distance_pct;
+    m.steps_pct += c.improvement_steps_pct;
+  }
+  m.distance_pct = m.blocks ? m.distance_pct / m.blocks : nan();
+  m.steps_pct = m.blocks ? m.steps_pct / m.blocks : nan();
+  return m;
+}
+
+ImprovementInterval bootstrapMeanImprovement(const std::vector<std::vector<RunOutcome>>& system,
+                                             const std::vector<std::vector<RunOutcome>>& baseline, int replicates,
+                                             std::uint64_t seed, double level) {
+  ImprovementInterval out;
+  out.level = level;
+  SplitMix64 rng(seed ^ 0xb0075742a9ull);
+  std::vector<double> distance, steps;
+  const std::size_t blocks = std::min(system.size(), baseline.size());
+  std::vector<std::vector<RunOutcome>> sys(blocks), base(blocks);
+  for (int r = 0; r < replicates; ++r) {
+    for (std::size_t b = 0; b < blocks; ++b) {
+      const std::size_t n = std::min(system[b].size(), baseline[b].size());
+      sys[b].resize(n);
+      base[b].resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        const std::size_t k = static_cast<std::size_t>(rng.unit() * static_cast<double>(n));  // < n
+        sys[b][i] = system[b][k];
+        base[b][i] = baseline[b][k];
+      }
+    }
+    const MeanImprovement m = meanImprovement(sys, base);
+    if (m.blocks == 0) continue;
+    distance.push_back(m.distance_pct);
+    steps.push_back(m.steps_pct);
+  }
+  out.replicates = static_cast<int>(distance.size());
+  // The empirical quantile at p (the nearest rank at or below p * (n - 1)).
+  auto quantile = [](std::vector<double>& v, double p) {
+    if (v.empty()) return nan();
+    std::sort(v.begin(), v.end());
+    return v[static_cast<std::size_t>(std::floor(p * static_cast<double>(v.size() - 1)))];
+  };
+  const double tail = (1.0 - level) / 2.0;
+  out.distance_lo = quantile(distance, tail);
+  out.distance_hi = quantile(distance, 1.0 - tail);
+  out.steps_lo = quantile(steps, tail);
+  out.steps_hi = quantile(steps, 1.0 - tail);
+  return out;
+}
+
 Expected<void> CbrExpConfig::validate() const {
   if (auto v = setup.validate(); !v) return v;
   if (densities.empty()) return usage("cbr", "needs at least one density");
@@ -592,21 +648,22 @@ Expected<CbrExpResult> runCbrExperiment(const CbrExpConfig& config) {
   const std::size_t systems = libraries.size();
   result.mean_improvement_distance_pct.assign(systems, 0);
   result.mean_improvement_steps_pct.assign(systems, 0);
+  result.improvement_interval.assign(systems, ImprovementInterval{});
   result.solved.assign(systems, 0);
   result.never_fewer.assign(systems, true);
   for (std::size_t s = 0; s < systems; ++s) {
-    int counted = 0;
+    std::vector<std::vector<RunOutcome>> sys, base;
     for (const CbrDensityResult& dr : result.densities) {
       const Comparison& c = dr.comparisons[s];
       result.solved[s] += c.solved;
       if (c.solved < c.static_solved) result.never_fewer[s] = false;
-      if (c.common == 0) continue;
-      ++counted;
-      result.mean_improvement_distance_pct[s] += c.improvement_distance_pct;
-      result.mean_improvement_steps_pct[s] += c.improvement_steps_pct;
+      sys.push_back(dr.system_runs[s]);
+      base.push_back(dr.static_runs);
     }
-    result.mean_improvement_distance_pct[s] = counted ? result.mean_improvement_distance_pct[s] / counted : nan();
-    result.mean_improvement_steps_pct[s] = counted ? result.mean_improvement_steps_pct[s] / counted : nan();
+    const MeanImprovement m = meanImprovement(sys, base);
+    result.mean_improvement_distance_pct[s] = m.distance_pct;
+    result.mean_improvement_steps_pct[s] = m.steps_pct;
+    result.improvement_interval[s] = bootstrapMeanImprovement(sys, base, kBootstrapReplicates, config.setup.seed);
   }
   for (const CbrDensityResult& dr : result.densities) result.static_solved += dr.comparisons[0].static_solved;
   return result;
@@ -763,13 +820,21 @@ std::string cbrMarkdown(const CbrExpResult& result, const CbrExpConfig& config, 
     s += fmt::format("| {} | {} | {}/{} | {} |\n", formatCell(dr.density, 2), paramsText(dr.tuned.params),
                      dr.tuned.train_solved, dr.tuned.train_fields, formatCell(dr.tuned.cost, 1));
   s += "\n";
-  for (std::size_t k = 0; k < result.system_names.size(); ++k)
-    s += fmt::format("{}: mean improvement over the densities **{}% distance, {}% steps**; solved {} of {} (static {}); "
-                     "fewer solved than static at some density: {}.\n\n",
+  for (std::size_t k = 0; k < result.system_names.size(); ++k) {
+    const ImprovementInterval& ci = result.improvement_interval[k];
+    s += fmt::format("{}: mean improvement over the densities **{}% distance, {}% steps** (95 % bootstrap intervals "
+                     "{} to {}% and {} to {}%); solved {} of {} (static {}); fewer solved than static at some "
+                     "density: {}.\n\n",
                      result.system_names[k], formatCell(result.mean_improvement_distance_pct[k], 1),
-                     formatCell(result.mean_improvement_steps_pct[k], 1), result.solved[k],
-                     config.runs * static_cast<int>(config.densities.size()), result.static_solved,
+                     formatCell(result.mean_improvement_steps_pct[k], 1), formatCell(ci.distance_lo, 1),
+                     formatCell(ci.distance_hi, 1), formatCell(ci.steps_lo, 1), formatCell(ci.steps_hi, 1),
+                     result.solved[k], config.runs * static_cast<int>(config.densities.size()), result.static_solved,
                      result.never_fewer[k] ? "no" : "yes");
+  }
+  s += fmt::format("The intervals redraw each density's {} test fields with replacement ({} replicates, a field's two "
+                   "runs kept paired) and recompute the mean: they show the test fields' sampling noise, with the "
+                   "tuned baseline and the library held fixed.\n\n",
+                   config.runs, kBootstrapReplicates);
   s += "Cases of the first library (F = traversability, region 0 toward the goal):\n\n";
   s += toMarkdown(cbrLibraryTable(result.library.library, runtime::CbrConfig{}),
                   std::vector<bool>(13, true));

@@ -118,6 +118,7 @@ Expected<HospitalResult> runHospital(const HospitalConfig& config) {
   if (!cb) return cb.error();
   result.cbr_runs = std::move(*cb);
   result.comparison = compareRuns(result.cbr_runs, result.static_runs);
+  result.interval = bootstrapMeanImprovement({result.cbr_runs}, {result.static_runs}, kBootstrapReplicates, config.setup.seed);
   if (config.progress)
     config.progress(fmt::format("hospital: static solved {}/{}, CBR {}; distance {:.1f}% and steps {:.1f}% better",
                                 result.comparison.static_solved, config.worlds, result.comparison.solved,
@@ -192,9 +193,14 @@ std::string hospitalMarkdown(const HospitalResult& result, const HospitalConfig&
                    formatCell(c.static_steps, 1));
   s += fmt::format("| GoTo_CBR | {}/{} | {} | {} |\n\n", c.solved, config.worlds, formatCell(c.distance, 2),
                    formatCell(c.steps, 1));
+  const ImprovementInterval& ci = result.interval;
   s += fmt::format("Over the {} worlds both solve, CBR travels **{}%** less distance and takes **{}%** fewer steps "
-                   "(seed: 23.7% and 24.3%). hospital.svg shows both paths in the first test world.\n\n",
-                   c.common, formatCell(c.improvement_distance_pct, 1), formatCell(c.improvement_steps_pct, 1));
+                   "(seed: 23.7% and 24.3%); 95 % bootstrap intervals {} to {}% and {} to {}% (the {} test worlds "
+                   "redrawn with replacement, {} replicates, baseline and library fixed). hospital.svg shows both "
+                   "paths in the first test world.\n\n",
+                   c.common, formatCell(c.improvement_distance_pct, 1), formatCell(c.improvement_steps_pct, 1),
+                   formatCell(ci.distance_lo, 1), formatCell(ci.distance_hi, 1), formatCell(ci.steps_lo, 1),
+                   formatCell(ci.steps_hi, 1), config.worlds, kBootstrapReplicates);
   s += toMarkdown(hospitalTable(result), std::vector<bool>(7, true));
   return s;
 }

@@ -1,5 +1,6 @@
 // Experiments 1, 2 and 5 (cbr.hpp) on small configurations: a 30 x 20 m field, two densities, a few
 // NLopt evaluations. Properties that could fail, and byte-identical outputs for the same seed.
+#include <cmath>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -7,6 +8,7 @@
 #include "mforge/cdlgen/frontend.hpp"
 #include "mforge/experiments/cbr.hpp"
 #include "mforge/runtime/cbr.hpp"
+#include "mforge/support/splitmix.hpp"
 
 namespace mforge::experiments {
 namespace {
@@ -79,6 +81,79 @@ TEST(CbrExperiment, ComparisonAveragesOnlyRunsBothSolve) {
   Comparison none = compareRuns({{false, 1, 1.0}}, {{true, 1, 1.0}});
   EXPECT_EQ(none.common, 0);
   EXPECT_TRUE(std::isnan(none.improvement_steps_pct));
+}
+
+// Runs on n fields: baseline steps and distance drawn around 1000 / 150, the system's the baseline's
+// times the factors plus noise of the given size (0: exactly proportional); every run solved.
+void syntheticRuns(int n, double step_factor, double distance_factor, double noise, std::uint64_t seed,
+                   std::vector<RunOutcome>& system, std::vector<RunOutcome>& baseline) {
+  SplitMix64 rng(seed);
+  system.clear();
+  baseline.clear();
+  for (int i = 0; i < n; ++i) {
+    RunOutcome b;
+    b.solved = true;
+    b.steps = 500 + static_cast<std::int64_t>(1000 * rng.unit());
+    b.distance = 100 + 100 * rng.unit();
+    RunOutcome s = b;
+    s.steps = static_cast<std::int64_t>(std::llround(static_cast<double>(b.steps) * step_factor *
+                                                     (1.0 + noise * (rng.unit() - 0.5))));
+    s.distance = b.distance * distance_factor * (1.0 + noise * (rng.unit() - 0.5));
+    baseline.push_back(b);
+    system.push_back(s);
+  }
+}
+
+TEST(CbrExperiment, MeanImprovementAveragesTheBlocksWithCommonRuns) {
+  std::vector<std::vector<RunOutcome>> sys(3), base(3);
+  syntheticRuns(10, 0.8, 0.9, 0.0, 1, sys[0], base[0]);
+  syntheticRuns(10, 1.0, 1.0, 0.0, 2, sys[1], base[1]);
+  syntheticRuns(4, 0.5, 0.5, 0.0, 3, sys[2], base[2]);
+  for (RunOutcome& r : sys[2]) r.solved = false;  // no common run: the block does not count
+  const MeanImprovement m = meanImprovement(sys, base);
+  EXPECT_EQ(m.blocks, 2);
+  const double d0 = compareRuns(sys[0], base[0]).improvement_distance_pct;
+  const double s0 = compareRuns(sys[0], base[0]).improvement_steps_pct;
+  EXPECT_NEAR(d0, 10.0, 1e-9);
+  EXPECT_NEAR(s0, 20.0, 0.05);  // steps are whole numbers
+  EXPECT_DOUBLE_EQ(m.distance_pct, (d0 + 0.0) / 2.0);
+  EXPECT_DOUBLE_EQ(m.steps_pct, (s0 + 0.0) / 2.0);
+}
+
+TEST(CbrExperiment, BootstrapIntervalIsExactForProportionalRunsAndNarrowsWithMoreFields) {
+  // Exactly proportional distances: every replicate gives the same 10 %, so the interval is a point.
+  std::vector<std::vector<RunOutcome>> sys(1), base(1);
+  syntheticRuns(30, 0.8, 0.9, 0.0, 4, sys[0], base[0]);
+  ImprovementInterval exact = bootstrapMeanImprovement(sys, base, 500, 7);
+  EXPECT_EQ(exact.replicates, 500);
+  EXPECT_NEAR(exact.distance_lo, 10.0, 1e-9);
+  EXPECT_NEAR(exact.distance_hi, 10.0, 1e-9);
+  // Noisy runs: the interval holds the point estimate, is the same for the same seed, and is wider
+  // with 10 fields than with 400 drawn the same way.
+  auto width = [](const ImprovementInterval& ci) { return ci.distance_hi - ci.distance_lo; };
+  std::vector<std::vector<RunOutcome>> few_s(1), few_b(1), many_s(1), many_b(1);
+  syntheticRuns(10, 0.8, 0.9, 0.6, 5, few_s[0], few_b[0]);
+  syntheticRuns(400, 0.8, 0.9, 0.6, 6, many_s[0], many_b[0]);
+  const ImprovementInterval few = bootstrapMeanImprovement(few_s, few_b, 1000, 7);
+  const ImprovementInterval many = bootstrapMeanImprovement(many_s, many_b, 1000, 7);
+  for (const auto* ci : {&few, &many}) {
+    EXPECT_LT(ci->distance_lo, ci->distance_hi);
+    EXPECT_LT(ci->steps_lo, ci->steps_hi);
+  }
+  const MeanImprovement point = meanImprovement(many_s, many_b);
+  EXPECT_LE(many.distance_lo, point.distance_pct);
+  EXPECT_GE(many.distance_hi, point.distance_pct);
+  EXPECT_LE(many.steps_lo, point.steps_pct);
+  EXPECT_GE(many.steps_hi, point.steps_pct);
+  EXPECT_GT(width(few), 2.0 * width(many));
+  const ImprovementInterval again = bootstrapMeanImprovement(few_s, few_b, 1000, 7);
+  EXPECT_EQ(again.distance_lo, few.distance_lo);
+  EXPECT_EQ(again.steps_hi, few.steps_hi);
+  // Nothing solved in common: no replicate counts and the interval is NaN.
+  for (RunOutcome& r : few_s[0]) r.solved = false;
+  const ImprovementInterval none = bootstrapMeanImprovement(few_s, few_b, 100, 7);
+  EXPECT_EQ(none.replicates, 0);
+  EXPECT_TRUE(std::isnan(none.distance_lo));
 }
 
 TEST(CbrExperiment, CaseRuleInterpolatesByTraversabilityTowardTheGoal) {

@@ -183,6 +183,29 @@ struct Comparison {
 };
 Comparison compareRuns(const std::vector<RunOutcome>& system, const std::vector<RunOutcome>& baseline);
 
+// The mean over blocks (densities) of compareRuns' improvements, counting only blocks with commonly
+// solved runs (NaN when none has any): the headline statistic of experiments 1 and 5.
+struct MeanImprovement {
+  double distance_pct = 0, steps_pct = 0;
+  int blocks = 0;  // blocks that counted
+};
+MeanImprovement meanImprovement(const std::vector<std::vector<RunOutcome>>& system,
+                                const std::vector<std::vector<RunOutcome>>& baseline);
+
+// A percentile-bootstrap interval of meanImprovement: each replicate redraws every block's fields
+// with replacement (a field's two runs stay paired) and recomputes the statistic; the interval holds
+// the central `level` of the replicates (a replicate where no block has common runs is dropped).
+// It measures the test fields' sampling noise only: the tuned baseline and the library are fixed.
+struct ImprovementInterval {
+  double level = 0.95;
+  double distance_lo = 0, distance_hi = 0, steps_lo = 0, steps_hi = 0;  // percent; NaN without replicates
+  int replicates = 0;                                                    // that counted
+};
+ImprovementInterval bootstrapMeanImprovement(const std::vector<std::vector<RunOutcome>>& system,
+                                             const std::vector<std::vector<RunOutcome>>& baseline, int replicates,
+                                             std::uint64_t seed, double level = 0.95);
+inline constexpr int kBootstrapReplicates = 2000;
+
 // ---- experiment 1 (`cbr`) and experiment 5 (`casebase`) -------------------------------------------
 
 struct CbrExpConfig {
@@ -218,6 +241,7 @@ struct CbrExpResult {
   // Per system: the mean over densities (with commonly solved runs) of the improvements, and the
   // total solved counts.
   std::vector<double> mean_improvement_distance_pct, mean_improvement_steps_pct;
+  std::vector<ImprovementInterval> improvement_interval;  // 95 %, kBootstrapReplicates, per system
   std::vector<int> solved;
   int static_solved = 0;
   std::vector<bool> never_fewer;  // no density where the system solves fewer runs than static
@@ -260,6 +284,7 @@ struct HospitalResult {
   std::vector<std::uint64_t> seeds;
   std::vector<RunOutcome> static_runs, cbr_runs;
   Comparison comparison;
+  ImprovementInterval interval;  // of comparison's improvements: 95 %, kBootstrapReplicates over the worlds
 };
 
 Expected<HospitalResult> runHospital(const HospitalConfig& config);
