@@ -6,10 +6,30 @@
 #include <mutex>
 #include <thread>
 
+#if defined(__linux__)
+#include <sched.h>
+#endif
+
 namespace mforge::support {
 
+namespace {
+// The hardware threads this process may run on: its CPU affinity on Linux (what `nproc` reports, so a
+// process pinned to 2 of 64 cores starts 2 threads), else std::thread::hardware_concurrency.
+unsigned availableThreads() {
+#if defined(__linux__)
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) {
+    const int n = CPU_COUNT(&set);
+    if (n > 0) return static_cast<unsigned>(n);
+  }
+#endif
+  return std::max(1u, std::thread::hardware_concurrency());
+}
+}  // namespace
+
 unsigned resolveJobs(unsigned jobs) {
-  if (jobs == 0) jobs = std::max(1u, std::thread::hardware_concurrency());
+  if (jobs == 0) jobs = availableThreads();
   return std::min(jobs, kMaxJobs);
 }
 

@@ -20,8 +20,9 @@ namespace mforge::support {
 // The largest thread count honoured (more is clipped to it).
 inline constexpr unsigned kMaxJobs = 256;
 
-// The thread count `jobs` stands for: 0 means the machine's hardware threads (at least 1); anything
-// else is taken as given, clipped to kMaxJobs.
+// The thread count `jobs` stands for: 0 means the hardware threads this process may use (its CPU
+// affinity on Linux, as `nproc` counts; at least 1); anything else is taken as given, clipped to
+// kMaxJobs.
 unsigned resolveJobs(unsigned jobs);
 
 // Calls body(i) once for each i in [0, n) on up to resolveJobs(jobs) threads (with one thread, or
