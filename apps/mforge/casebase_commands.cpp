@@ -55,6 +55,7 @@ struct TrainArgs {
   std::string from;
   std::string forget = "activation";
   bool json = false;
+  bool quiet = false;
 };
 
 int runTrain(const TrainArgs& a) {
@@ -78,8 +79,14 @@ int runTrain(const TrainArgs& a) {
     start = std::move(*lib);
   }
   casebase::CaseTrainer trainer(o, start);
-  for (const std::string& log : a.logs)
-    if (auto t = trainer.trainLog(log); !t) return fail(t.error());
+  for (std::size_t i = 0; i < a.logs.size(); ++i) {
+    if (auto t = trainer.trainLog(a.logs[i]); !t) return fail(t.error());
+    if (!a.quiet && a.logs.size() > 1) {  // progress: one line per log
+      const casebase::TrainStats& s = trainer.stats();
+      std::fprintf(stderr, "casebase train: log %zu/%zu %s read; %lld record(s) so far, %zu case(s)\n", i + 1,
+                   a.logs.size(), a.logs[i].c_str(), static_cast<long long>(s.records), trainer.cases().size());
+    }
+  }
   CaseLibrary lib = trainer.library();
   std::string text;
   if (endsWith(a.output, ".cases")) {
@@ -104,7 +111,7 @@ int runTrain(const TrainArgs& a) {
     j["forgotten"] = s.forgotten;
     j["cases"] = lib.cases.size();
     printJson(j);
-  } else {
+  } else if (!a.quiet) {
     std::fprintf(stderr, "%s: %zu case(s) from %lld record(s) of %lld log(s): %lld episode(s), %lld created, %lld forgotten\n",
                  a.output.c_str(), lib.cases.size(), static_cast<long long>(s.records), static_cast<long long>(s.logs),
                  static_cast<long long>(s.episodes), static_cast<long long>(s.created),
@@ -511,6 +518,7 @@ void registerCasebaseCommands(CLI::App& app, Dispatcher& dispatcher) {
   train->add_option("--forget", t->forget, "What a full library forgets: activation (spreading activation) or usage")
       ->capture_default_str();
   train->add_flag("--json", t->json, "Print a JSON summary on stdout");
+  train->add_flag("-q,--quiet", t->quiet, "No progress or summary lines on stderr");
   dispatcher.bind(train, [t] { return runTrain(*t); });
 
   auto s = std::make_shared<ShowArgs>();
