@@ -78,6 +78,9 @@ TEST(CasebaseCli, TrainShowEval) {
   ASSERT_EQ(g.code, 0) << g.out;
   EXPECT_EQ(nlohmann::json::parse(g.out)["per_run"].size(), 2u);
   EXPECT_EQ(g.out, runMforge("casebase eval " + cases + " --density 0.05 --size 60x60 --runs 2 --seed 3 --json").out);
+  // The same report on one thread and on three.
+  EXPECT_EQ(runMforge("casebase eval " + cases + " --density 0.05 --size 60x60 --runs 3 --seed 3 --json -j 1").out,
+            runMforge("casebase eval " + cases + " --density 0.05 --size 60x60 --runs 3 --seed 3 --json -j 3").out);
 }
 
 TEST(CasebaseCli, ContinuesFromALibraryAndWritesMissionLabText) {

@@ -539,7 +539,7 @@ ImprovementInterval bootstrapMeanImprovement(const std::vector<std::vector<RunOu
       sys[b].resize(n);
       base[b].resize(n);
       for (std::size_t i = 0; i < n; ++i) {
-        const std::size_t k = static_cast<std::size_t>(rng.unit() * static_cast<double>(n));  // < n
+        const std::size_t k = std::min(n - 1, static_cast<std::size_t>(rng.unit() * static_cast<double>(n)));
         sys[b][i] = system[b][k];
         base[b][i] = baseline[b][k];
       }
