@@ -633,6 +633,8 @@ Expected<CbrExpResult> runCbrExperiment(const CbrExpConfig& config) {
       auto runs = runCbrSystem(*lib, test, test_seeds, config.setup);
       if (!runs) return runs.error();
       dr.comparisons.push_back(compareRuns(*runs, dr.static_runs));
+      dr.intervals.push_back(bootstrapMeanImprovement({*runs}, {dr.static_runs}, kBootstrapReplicates,
+                                                      config.setup.seed + di));
       dr.system_runs.push_back(std::move(*runs));
     }
     if (config.progress) {
@@ -689,10 +691,13 @@ Table cbrTable(const CbrExpResult& result, const CbrExpConfig& config) {
   t.columns = {"density", "system", "runs", "solved", "static_solved", "common_runs", "mean_distance_m",
                "static_mean_distance_m", "distance_improvement_pct", "mean_steps", "static_mean_steps",
                "steps_improvement_pct", "static_goal_gain", "static_obstacle_gain", "static_sphere",
-               "static_wander_gain", "static_persistence", "static_train_solved", "static_train_cost"};
+               "static_wander_gain", "static_persistence", "static_train_solved", "static_train_cost",
+               "distance_improvement_ci95_lo", "distance_improvement_ci95_hi", "steps_improvement_ci95_lo",
+               "steps_improvement_ci95_hi"};
   for (const CbrDensityResult& dr : result.densities)
     for (std::size_t s = 0; s < dr.comparisons.size(); ++s) {
       const Comparison& c = dr.comparisons[s];
+      const ImprovementInterval& ci = dr.intervals[s];
       const StaticParams& p = dr.tuned.params;
       t.addRow({formatCell(dr.density, 2), result.system_names[s], std::to_string(config.runs), std::to_string(c.solved),
                 std::to_string(c.static_solved), std::to_string(c.common), formatCell(c.distance, 2),
@@ -700,7 +705,9 @@ Table cbrTable(const CbrExpResult& result, const CbrExpConfig& config) {
                 formatCell(c.static_steps, 1), formatCell(c.improvement_steps_pct, 1), formatCell(p.goal_gain, 4),
                 formatCell(p.obstacle_gain, 4), formatCell(p.sphere, 4), formatCell(p.wander_gain, 4),
                 std::to_string(p.persistence),
-                fmt::format("{}/{}", dr.tuned.train_solved, dr.tuned.train_fields), formatCell(dr.tuned.cost, 1)});
+                fmt::format("{}/{}", dr.tuned.train_solved, dr.tuned.train_fields), formatCell(dr.tuned.cost, 1),
+                formatCell(ci.distance_lo, 1), formatCell(ci.distance_hi, 1), formatCell(ci.steps_lo, 1),
+                formatCell(ci.steps_hi, 1)});
     }
   return t;
 }
@@ -727,20 +734,35 @@ std::string cbrSvg(const CbrExpResult& result, const CbrExpConfig&) {
   LinePlot plot;
   plot.title = "CBR vs NLopt-tuned static GoTo: improvement over commonly solved runs";
   plot.x_label = "obstacle density";
-  plot.y_label = "% improvement (positive: CBR better)";
+  plot.y_label = "% improvement (positive: CBR better; bars: 95 % bootstrap)";
+  plot.bar_reach = 0.5;  // the dense fields' few common runs give bars of 100 points and more
   for (std::size_t s = 0; s < result.system_names.size(); ++s) {
     LineSeries dist, steps;
     dist.name = result.system_names[s] + ": travelled distance";
     steps.name = result.system_names[s] + ": time steps";
     steps.dashed = true;
     for (const CbrDensityResult& dr : result.densities) {
+      const ImprovementInterval& ci = dr.intervals[s];
       dist.x.push_back(dr.density);
       steps.x.push_back(dr.density);
       dist.y.push_back(dr.comparisons[s].improvement_distance_pct);
       steps.y.push_back(dr.comparisons[s].improvement_steps_pct);
+      dist.lo.push_back(ci.distance_lo);
+      dist.hi.push_back(ci.distance_hi);
+      steps.lo.push_back(ci.steps_lo);
+      steps.hi.push_back(ci.steps_hi);
     }
     plot.series.push_back(std::move(dist));
     plot.series.push_back(std::move(steps));
+  }
+  // The seed's average improvement, the target.
+  if (!result.densities.empty()) {
+    LineSeries target;
+    target.name = "seed: 17 % average";
+    target.dashed = true;
+    target.x = {result.densities.front().density, result.densities.back().density};
+    target.y = {17.0, 17.0};
+    plot.series.push_back(std::move(target));
   }
   return renderLinePlot(plot);
 }

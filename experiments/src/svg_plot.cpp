@@ -133,6 +133,15 @@ std::vector<double> niceTicks(double lo, double hi, int target) {
 std::string renderLinePlot(const LinePlot& plot) {
   double xlo = std::numeric_limits<double>::infinity(), xhi = -xlo, ylo = xlo, yhi = -xlo;
   for (const auto& s : plot.series) range(s.x, xlo, xhi), range(s.y, ylo, yhi);
+  // Error bars widen the axis, by at most bar_reach times the points' span on either side.
+  double blo = std::numeric_limits<double>::infinity(), bhi = -blo;
+  for (const auto& s : plot.series) range(s.lo, blo, bhi), range(s.hi, blo, bhi);
+  if (blo <= bhi) {
+    const double reach = ylo <= yhi ? plot.bar_reach * std::max(yhi - ylo, 1.0) : std::numeric_limits<double>::infinity();
+    const double lo_cut = ylo <= yhi ? ylo - reach : blo, hi_cut = ylo <= yhi ? yhi + reach : bhi;
+    ylo = std::min(ylo, std::max(blo, lo_cut));
+    yhi = std::max(yhi, std::min(bhi, hi_cut));
+  }
   if (xlo > xhi) xlo = 0, xhi = 1;
   if (ylo > yhi) ylo = 0, yhi = 1;
   auto xt = niceTicks(xlo, xhi), yt = niceTicks(ylo, yhi);
@@ -170,6 +179,18 @@ std::string renderLinePlot(const LinePlot& plot) {
       points += num(f.px(ser.x[k])) + "," + num(f.py(ser.y[k]));
     }
     flush();
+    // Error bars: a vertical whisker with 3 px caps, half transparent, under the point; cut at the
+    // frame (no cap at a cut end).
+    for (std::size_t k = 0; k < ser.x.size() && k < ser.lo.size() && k < ser.hi.size(); ++k) {
+      if (std::isnan(ser.x[k]) || std::isnan(ser.lo[k]) || std::isnan(ser.hi[k])) continue;
+      const bool cut_lo = ser.lo[k] < f.y0, cut_hi = ser.hi[k] > f.y1;
+      const double x = f.px(ser.x[k]), y0 = f.py(std::max(ser.lo[k], f.y0)), y1 = f.py(std::min(ser.hi[k], f.y1));
+      std::string d = fmt::format("M{} {}V{}", num(x), num(y0), num(y1));
+      if (!cut_lo) d += fmt::format("M{} {}H{}", num(x - 3), num(y0), num(x + 3));
+      if (!cut_hi) d += fmt::format("M{} {}H{}", num(x - 3), num(y1), num(x + 3));
+      s += fmt::format("<path d=\"{}\" stroke=\"{}\" stroke-width=\"1.5\" stroke-opacity=\"0.5\" fill=\"none\"{}/>\n",
+                       d, c, dash);
+    }
     for (std::size_t k = 0; k < ser.x.size() && k < ser.y.size(); ++k) {
       if (std::isnan(ser.x[k]) || std::isnan(ser.y[k])) continue;
       s += fmt::format("<circle cx=\"{}\" cy=\"{}\" r=\"3\" fill=\"{}\"/>\n", num(f.px(ser.x[k])),

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -62,6 +63,31 @@ TEST(SvgPlot, LinePlotHasSeriesLegendAndIsDeterministic) {
   for (std::size_t at = svg.find("<polyline"); at != std::string::npos; at = svg.find("<polyline", at + 1)) ++lines;
   EXPECT_EQ(lines, 2u);
   EXPECT_EQ(svg, renderLinePlot(p));
+}
+
+TEST(SvgPlot, ErrorBarsAreDrawnWhereGivenAndWidenTheAxis) {
+  LinePlot p;
+  p.series = {{"one", {0, 1, 2}, {0, 5, 3}, false, {}, {}}};
+  const std::string plain = renderLinePlot(p);
+  EXPECT_EQ(plain.find("<path d=\"M"), std::string::npos);  // no bars without lo / hi
+  p.series[0].lo = {-1, std::nan(""), 2};
+  p.series[0].hi = {1, std::nan(""), 40};
+  const std::string svg = renderLinePlot(p);
+  std::size_t bars = 0;
+  for (std::size_t at = svg.find("<path d=\"M"); at != std::string::npos; at = svg.find("<path d=\"M", at + 1)) ++bars;
+  EXPECT_EQ(bars, 2u);  // the NaN point has none
+  // The y axis now reaches the top of the tallest bar (40), beyond the largest value (5).
+  EXPECT_NE(svg.find(">40<"), std::string::npos);
+  EXPECT_EQ(plain.find(">40<"), std::string::npos);
+  // With bar_reach 0.5 the axis may grow by at most half the points' span (5): the bar to 40 is cut
+  // at the frame and loses its upper cap.
+  p.bar_reach = 0.5;
+  const std::string cut = renderLinePlot(p);
+  EXPECT_EQ(cut.find(">40<"), std::string::npos);
+  const std::size_t at = cut.rfind("<path d=\"M");
+  ASSERT_NE(at, std::string::npos);
+  const std::string last = cut.substr(at, cut.find('>', at) - at);
+  EXPECT_EQ(std::count(last.begin(), last.end(), 'H'), 1) << last;  // one cap, not two
 }
 
 TEST(SvgPlot, BarChartDrawsOneBarPerValue) {

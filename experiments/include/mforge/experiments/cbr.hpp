@@ -231,6 +231,7 @@ struct CbrDensityResult {
   std::vector<RunOutcome> static_runs;
   std::vector<std::vector<RunOutcome>> system_runs;  // [0] ours, then CbrExpConfig::others
   std::vector<Comparison> comparisons;               // same order
+  std::vector<ImprovementInterval> intervals;        // same order: 95 % bootstrap over this density's fields
 };
 
 struct CbrExpResult {

@@ -3,6 +3,7 @@
 // Deterministic: the same plot gives the same bytes (numbers printed with fixed precision).
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -12,6 +13,8 @@ struct LineSeries {
   std::string name;
   std::vector<double> x, y;  // same length; NaN points are skipped (the line breaks there)
   bool dashed = false;
+  // Optional error bars: empty, or one [lo, hi] per point (NaN: no bar at that point).
+  std::vector<double> lo, hi;
 };
 
 struct LinePlot {
@@ -19,6 +22,10 @@ struct LinePlot {
   std::string x_label, y_label;
   std::vector<LineSeries> series;
   int width = 760, height = 460;
+  // How far error bars may widen the y axis beyond the points, as a multiple of the points' span
+  // (infinite: always to the bars' ends). A longer bar is cut at the frame and drawn without its cap
+  // there, so one huge interval does not flatten every line.
+  double bar_reach = std::numeric_limits<double>::infinity();
 };
 
 struct BarChart {
