@@ -760,6 +760,7 @@ std::string cbrSvg(const CbrExpResult& result, const CbrExpConfig&) {
     LineSeries target;
     target.name = "seed: 17 % average";
     target.dashed = true;
+    target.markers = false;
     target.x = {result.densities.front().density, result.densities.back().density};
     target.y = {17.0, 17.0};
     plot.series.push_back(std::move(target));

@@ -191,7 +191,7 @@ std::string renderLinePlot(const LinePlot& plot) {
       s += fmt::format("<path d=\"{}\" stroke=\"{}\" stroke-width=\"1.5\" stroke-opacity=\"0.5\" fill=\"none\"{}/>\n",
                        d, c, dash);
     }
-    for (std::size_t k = 0; k < ser.x.size() && k < ser.y.size(); ++k) {
+    for (std::size_t k = 0; ser.markers && k < ser.x.size() && k < ser.y.size(); ++k) {
       if (std::isnan(ser.x[k]) || std::isnan(ser.y[k])) continue;
       s += fmt::format("<circle cx=\"{}\" cy=\"{}\" r=\"3\" fill=\"{}\"/>\n", num(f.px(ser.x[k])),
                        num(f.py(ser.y[k])), c);

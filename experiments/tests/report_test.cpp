@@ -90,6 +90,19 @@ TEST(SvgPlot, ErrorBarsAreDrawnWhereGivenAndWidenTheAxis) {
   EXPECT_EQ(std::count(last.begin(), last.end(), 'H'), 1) << last;  // one cap, not two
 }
 
+TEST(SvgPlot, SeriesWithoutMarkersDrawNoDots) {
+  LinePlot p;
+  p.series = {{"line", {0, 1, 2}, {1, 2, 3}, false, {}, {}}};
+  auto dots = [](const std::string& svg) {
+    std::size_t n = 0;
+    for (std::size_t at = svg.find("<circle"); at != std::string::npos; at = svg.find("<circle", at + 1)) ++n;
+    return n;
+  };
+  EXPECT_EQ(dots(renderLinePlot(p)), 3u);
+  p.series[0].markers = false;
+  EXPECT_EQ(dots(renderLinePlot(p)), 0u);
+}
+
 TEST(SvgPlot, BarChartDrawsOneBarPerValue) {
   BarChart c;
   c.title = "bars";

@@ -15,6 +15,7 @@ struct LineSeries {
   bool dashed = false;
   // Optional error bars: empty, or one [lo, hi] per point (NaN: no bar at that point).
   std::vector<double> lo, hi;
+  bool markers = true;  // a dot at each point (off for reference lines)
 };
 
 struct LinePlot {
