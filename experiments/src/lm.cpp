@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -68,6 +69,20 @@ namespace {
 
 double nan() { return std::numeric_limits<double>::quiet_NaN(); }
 
+}  // namespace
+
+std::pair<double, double> wilsonInterval(int successes, int trials) {
+  if (trials <= 0) return {0.0, 1.0};
+  constexpr double z = 1.959963984540054;  // the standard normal's 97.5 % quantile
+  const double n = trials, p = static_cast<double>(successes) / n, z2 = z * z;
+  const double centre = (p + z2 / (2 * n)) / (1 + z2 / n);
+  const double half = z * std::sqrt(p * (1 - p) / n + z2 / (4 * n * n)) / (1 + z2 / n);
+  // At 0 and n successes the ends are exactly 0 and 1 (the formula gives them up to rounding).
+  return {successes <= 0 ? 0.0 : std::max(0.0, centre - half), successes >= trials ? 1.0 : std::min(1.0, centre + half)};
+}
+
+namespace {
+
 void summarise(LmCell& cell) {
   double steps = 0, dist = 0, coll = 0;
   cell.completed = 0;
@@ -80,6 +95,7 @@ void summarise(LmCell& cell) {
   }
   const double n = static_cast<double>(cell.runs.size());
   cell.completion = n > 0 ? cell.completed / n : 0.0;
+  std::tie(cell.completion_lo, cell.completion_hi) = wilsonInterval(cell.completed, static_cast<int>(cell.runs.size()));
   cell.mean_steps = cell.completed > 0 ? steps / cell.completed : nan();
   cell.mean_distance = cell.completed > 0 ? dist / cell.completed : nan();
   cell.mean_collisions = n > 0 ? coll / n : 0.0;
@@ -185,7 +201,7 @@ Table lmTable(const LmResult& result, const LmConfig& config) {
   Table t;
   t.columns = {"set", "density", "field_seed", "series", "lm", "wander_gain", "strategy", "max_persistence", "runs",
                "completed", "completion_pct", "mean_steps", "mean_distance_m", "mean_collisions", "common_runs",
-               "mean_steps_common", "mean_distance_common_m"};
+               "mean_steps_common", "mean_distance_common_m", "completion_ci95_lo_pct", "completion_ci95_hi_pct"};
   for (const LmCell& c : result.cells) {
     const LmSet& set = config.sets[static_cast<std::size_t>(c.set)];
     const LmSeries& s = config.series[static_cast<std::size_t>(c.series)];
@@ -195,7 +211,8 @@ Table lmTable(const LmResult& result, const LmConfig& config) {
               s.lm ? std::to_string(s.max_persistence) : "10", std::to_string(c.runs.size()),
               std::to_string(c.completed), formatCell(100.0 * c.completion, 1), formatCell(c.mean_steps, 1),
               formatCell(c.mean_distance, 2), formatCell(c.mean_collisions, 2), std::to_string(c.common_runs),
-              formatCell(c.mean_steps_common, 1), formatCell(c.mean_distance_common, 2)});
+              formatCell(c.mean_steps_common, 1), formatCell(c.mean_distance_common, 2),
+              formatCell(100.0 * c.completion_lo, 1), formatCell(100.0 * c.completion_hi, 1)});
   }
   return t;
 }
@@ -223,9 +240,18 @@ BarChart lmChart(const LmResult& result, const LmConfig& config, bool steps) {
   for (const auto& s : config.sets) chart.groups.push_back(fmt::format("Set {} ({}%)", s.name, formatCell(100 * s.density, 0)));
   for (const auto& s : config.series) chart.series.push_back(s.name);
   chart.values.assign(config.series.size(), std::vector<double>(config.sets.size(), nan()));
-  for (const LmCell& c : result.cells)
-    chart.values[static_cast<std::size_t>(c.series)][static_cast<std::size_t>(c.set)] =
-        steps ? c.mean_steps : 100.0 * c.completion;
+  if (!steps) {
+    chart.y_label = "% of runs completed (bars: 95 % Wilson interval)";
+    chart.lo = chart.hi = chart.values;
+  }
+  for (const LmCell& c : result.cells) {
+    const auto k = static_cast<std::size_t>(c.series), g = static_cast<std::size_t>(c.set);
+    chart.values[k][g] = steps ? c.mean_steps : 100.0 * c.completion;
+    if (!steps) {
+      chart.lo[k][g] = 100.0 * c.completion_lo;
+      chart.hi[k][g] = 100.0 * c.completion_hi;
+    }
+  }
   return chart;
 }
 
@@ -260,14 +286,14 @@ std::string lmMarkdown(const LmResult& result, const LmConfig& config, const std
   Table t = lmTable(result, config);
   // The markdown leaves out the columns that only restate the series name.
   Table shown;
-  const std::vector<std::size_t> keep = {0, 1, 3, 8, 9, 10, 11, 12, 13, 14, 15, 16};
+  const std::vector<std::size_t> keep = {0, 1, 3, 8, 9, 10, 17, 18, 11, 12, 13, 14, 15, 16};
   for (std::size_t i : keep) shown.columns.push_back(t.columns[i]);
   for (const auto& row : t.rows) {
     std::vector<std::string> r;
     for (std::size_t i : keep) r.push_back(row[i]);
     shown.addRow(std::move(r));
   }
-  s += toMarkdown(shown, {false, true, false, true, true, true, true, true, true, true, true, true});
+  s += toMarkdown(shown, {false, true, false, true, true, true, true, true, true, true, true, true, true, true});
   s += fmt::format("\nLowest LM completion over all sets: **{}%**.", formatCell(100 * result.lm_min_completion, 1));
   for (const auto& [d, c] : result.nolm_completion_by_density)
     s += fmt::format(" Non-LM completion at density {}: **{}%**.", formatCell(d, 2), formatCell(100 * c, 1));

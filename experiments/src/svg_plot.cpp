@@ -205,6 +205,8 @@ std::string renderLinePlot(const LinePlot& plot) {
 std::string renderBarChart(const BarChart& chart) {
   double lo = chart.zero_based ? 0.0 : std::numeric_limits<double>::infinity(), hi = chart.zero_based ? 0.0 : -lo;
   for (const auto& v : chart.values) range(v, lo, hi);
+  for (const auto& v : chart.lo) range(v, lo, hi);
+  for (const auto& v : chart.hi) range(v, lo, hi);
   if (lo > hi) lo = 0, hi = 1;
   // Headroom above the tallest bar, so a bar at the top tick does not merge into the frame.
   auto yt = niceTicks(lo, hi + 0.05 * (hi - lo));
@@ -227,6 +229,14 @@ std::string renderBarChart(const BarChart& chart) {
       s += fmt::format("<rect x=\"{}\" y=\"{}\" width=\"{}\" height=\"{}\" fill=\"{}\"><title>{}: {}</title></rect>\n",
                        num(x), num(std::min(v, base)), num(bar_w * 0.92), num(std::abs(base - v)),
                        colour(static_cast<int>(k)), escape(chart.series[k]), formatCell(chart.values[k][g], 2));
+      // The error bar, in dark grey over the bar's centre.
+      if (k < chart.lo.size() && k < chart.hi.size() && g < chart.lo[k].size() && g < chart.hi[k].size() &&
+          !std::isnan(chart.lo[k][g]) && !std::isnan(chart.hi[k][g])) {
+        const double cx = x + bar_w * 0.46, y0 = f.py(chart.lo[k][g]), y1 = f.py(chart.hi[k][g]);
+        s += fmt::format("<path d=\"M{} {}V{}M{} {}H{}M{} {}H{}\" stroke=\"#333333\" stroke-width=\"1.2\" fill=\"none\"/>\n",
+                         num(cx), num(y0), num(y1), num(cx - 3), num(y0), num(cx + 3), num(cx - 3), num(y1),
+                         num(cx + 3));
+      }
     }
   }
   std::vector<LegendEntry> entries;

@@ -87,6 +87,26 @@ TEST(LmExperiment, OutputsAreByteIdenticalForTheSameSeedWhateverTheThreadCount) 
   EXPECT_NE(toCsv(lmRunsTable(*a, c)), toCsv(lmRunsTable(*e, d)));
 }
 
+TEST(LmExperiment, WilsonIntervalHasItsClosedFormsAndSymmetry) {
+  // 0 of n: [0, z^2 / (n + z^2)]; n of n mirrors it.
+  const double z2 = 1.959963984540054 * 1.959963984540054;
+  auto none = wilsonInterval(0, 100), all = wilsonInterval(100, 100);
+  EXPECT_DOUBLE_EQ(none.first, 0.0);
+  EXPECT_NEAR(none.second, z2 / (100 + z2), 1e-12);
+  EXPECT_NEAR(all.first, 1.0 - none.second, 1e-12);
+  EXPECT_DOUBLE_EQ(all.second, 1.0);
+  for (int k = 0; k <= 40; ++k) {
+    auto a = wilsonInterval(k, 40), b = wilsonInterval(40 - k, 40);
+    EXPECT_NEAR(a.first, 1.0 - b.second, 1e-12);
+    EXPECT_LE(a.first, k / 40.0);
+    EXPECT_GE(a.second, k / 40.0);
+  }
+  // Narrower with more trials at the same rate.
+  auto small = wilsonInterval(66, 100), large = wilsonInterval(660, 1000);
+  EXPECT_LT(large.second - large.first, small.second - small.first);
+  EXPECT_EQ(wilsonInterval(0, 0), std::make_pair(0.0, 1.0));
+}
+
 TEST(LmExperiment, BadConfigIsUsage) {
   LmConfig c = tinyConfig();
   c.runs = 0;

@@ -103,6 +103,20 @@ TEST(SvgPlot, SeriesWithoutMarkersDrawNoDots) {
   EXPECT_EQ(dots(renderLinePlot(p)), 0u);
 }
 
+TEST(SvgPlot, BarChartErrorBarsWhereGiven) {
+  BarChart c;
+  c.groups = {"A", "B"};
+  c.series = {"s"};
+  c.values = {{50, 80}};
+  EXPECT_EQ(renderBarChart(c).find("<path d=\"M"), std::string::npos);
+  c.lo = {{40, std::nan("")}};
+  c.hi = {{60, std::nan("")}};
+  const std::string svg = renderBarChart(c);
+  const std::size_t first = svg.find("<path d=\"M");
+  ASSERT_NE(first, std::string::npos);
+  EXPECT_EQ(svg.find("<path d=\"M", first + 1), std::string::npos);  // group B has none
+}
+
 TEST(SvgPlot, BarChartDrawsOneBarPerValue) {
   BarChart c;
   c.title = "bars";

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mforge/experiments/report.hpp"
@@ -64,6 +65,7 @@ struct LmCell {
   std::vector<LmRun> runs;
   int completed = 0;
   double completion = 0;        // completed / runs
+  double completion_lo = 0, completion_hi = 0;  // its 95 % Wilson score interval
   double mean_steps = 0;        // over completed runs (NaN when none)
   double mean_distance = 0;
   double mean_collisions = 0;   // over all runs
@@ -87,6 +89,9 @@ struct LmResult {
 
 // The CDL mission one series runs: from the world's start to `goal`, then Stop.
 std::string lmMissionCdl(const LmSeries& series, const LmConfig& config);
+
+// The 95 % Wilson score interval of a binomial proportion (successes of trials; [0, 1] when trials is 0).
+std::pair<double, double> wilsonInterval(int successes, int trials);
 
 Expected<LmResult> runLm(const LmConfig& config);
 

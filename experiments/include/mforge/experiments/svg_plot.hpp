@@ -35,6 +35,7 @@ struct BarChart {
   std::vector<std::string> groups;   // categories along the x axis
   std::vector<std::string> series;   // one bar per series in every group
   std::vector<std::vector<double>> values;  // values[series][group]; NaN: no bar
+  std::vector<std::vector<double>> lo, hi;  // optional error bars, shaped as values (NaN: none)
   bool zero_based = true;            // the y axis starts at 0
   int width = 760, height = 460;
 };
