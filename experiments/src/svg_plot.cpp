@@ -106,6 +106,17 @@ std::string legend(const Frame& f, const std::vector<LegendEntry>& entries) {
   return s;
 }
 
+// A vertical error bar at pixel column x over the data interval [lo, hi], cut at the frame's data
+// range; each end that is not cut gets a 3 px cap. `style` holds the path's stroke attributes.
+std::string errorBar(const Frame& f, double x, double lo, double hi, const std::string& style) {
+  const bool cut_lo = lo < f.y0, cut_hi = hi > f.y1;
+  const double y0 = f.py(std::max(lo, f.y0)), y1 = f.py(std::min(hi, f.y1));
+  std::string d = fmt::format("M{} {}V{}", num(x), num(y0), num(y1));
+  if (!cut_lo) d += fmt::format("M{} {}H{}", num(x - 3), num(y0), num(x + 3));
+  if (!cut_hi) d += fmt::format("M{} {}H{}", num(x - 3), num(y1), num(x + 3));
+  return fmt::format("<path d=\"{}\" {}/>\n", d, style);
+}
+
 void range(const std::vector<double>& v, double& lo, double& hi) {
   for (double d : v)
     if (!std::isnan(d)) lo = std::min(lo, d), hi = std::max(hi, d);
@@ -179,17 +190,11 @@ std::string renderLinePlot(const LinePlot& plot) {
       points += num(f.px(ser.x[k])) + "," + num(f.py(ser.y[k]));
     }
     flush();
-    // Error bars: a vertical whisker with 3 px caps, half transparent, under the point; cut at the
-    // frame (no cap at a cut end).
+    // Error bars, half transparent, under the points.
+    const std::string bar_style = fmt::format("stroke=\"{}\" stroke-width=\"1.5\" stroke-opacity=\"0.5\" fill=\"none\"{}", c, dash);
     for (std::size_t k = 0; k < ser.x.size() && k < ser.lo.size() && k < ser.hi.size(); ++k) {
       if (std::isnan(ser.x[k]) || std::isnan(ser.lo[k]) || std::isnan(ser.hi[k])) continue;
-      const bool cut_lo = ser.lo[k] < f.y0, cut_hi = ser.hi[k] > f.y1;
-      const double x = f.px(ser.x[k]), y0 = f.py(std::max(ser.lo[k], f.y0)), y1 = f.py(std::min(ser.hi[k], f.y1));
-      std::string d = fmt::format("M{} {}V{}", num(x), num(y0), num(y1));
-      if (!cut_lo) d += fmt::format("M{} {}H{}", num(x - 3), num(y0), num(x + 3));
-      if (!cut_hi) d += fmt::format("M{} {}H{}", num(x - 3), num(y1), num(x + 3));
-      s += fmt::format("<path d=\"{}\" stroke=\"{}\" stroke-width=\"1.5\" stroke-opacity=\"0.5\" fill=\"none\"{}/>\n",
-                       d, c, dash);
+      s += errorBar(f, f.px(ser.x[k]), ser.lo[k], ser.hi[k], bar_style);
     }
     for (std::size_t k = 0; ser.markers && k < ser.x.size() && k < ser.y.size(); ++k) {
       if (std::isnan(ser.x[k]) || std::isnan(ser.y[k])) continue;
@@ -231,12 +236,9 @@ std::string renderBarChart(const BarChart& chart) {
                        colour(static_cast<int>(k)), escape(chart.series[k]), formatCell(chart.values[k][g], 2));
       // The error bar, in dark grey over the bar's centre.
       if (k < chart.lo.size() && k < chart.hi.size() && g < chart.lo[k].size() && g < chart.hi[k].size() &&
-          !std::isnan(chart.lo[k][g]) && !std::isnan(chart.hi[k][g])) {
-        const double cx = x + bar_w * 0.46, y0 = f.py(chart.lo[k][g]), y1 = f.py(chart.hi[k][g]);
-        s += fmt::format("<path d=\"M{} {}V{}M{} {}H{}M{} {}H{}\" stroke=\"#333333\" stroke-width=\"1.2\" fill=\"none\"/>\n",
-                         num(cx), num(y0), num(y1), num(cx - 3), num(y0), num(cx + 3), num(cx - 3), num(y1),
-                         num(cx + 3));
-      }
+          !std::isnan(chart.lo[k][g]) && !std::isnan(chart.hi[k][g]))
+        s += errorBar(f, x + bar_w * 0.46, chart.lo[k][g], chart.hi[k][g],
+                      "stroke=\"#333333\" stroke-width=\"1.2\" fill=\"none\"");
     }
   }
   std::vector<LegendEntry> entries;
