@@ -15,12 +15,8 @@
 # REUSE=1 (keep the runs whose headline.json exists: rebuild the table only).
 set -euo pipefail
 
-if [[ $# -lt 1 ]]; then
-  echo "usage: $0 BUILD_DIR [SEED ...]" >&2
-  exit 2
-fi
-here="$(cd "$(dirname "$0")" && pwd)"
-root="$(cd "$here/.." && pwd)"
+[[ $# -ge 1 ]] || { echo "usage: $0 BUILD_DIR [SEED ...]" >&2; exit 2; }
+root="$(cd "$(dirname "$0")/.." && pwd)"
 build="$(cd "$1" && pwd)"
 shift
 seeds=("$@")
