@@ -3,16 +3,20 @@
 #
 #   bench/experiment_seeds.sh BUILD_DIR [SEED ...]
 #
-# Runs `mforge experiment cbr | hospital | casebase | lm --seed S -j JOBS --json` with each experiment's
-# full default configuration for every seed (default 1 2 3 4 5; seed 1 is the one docs/results/ holds),
-# keeps every output directory under out/bench/experiment_seeds/EXPERIMENT-S/, and writes the table of
-# headline figures with their mean, minimum and maximum to docs/benchmarks/experiment_seeds.md.
-# A seed changes everything an experiment draws: its fields (test, validation, training, logged), the
-# runs' random streams and so the tuned baseline and our library, so the spread across seeds is the
-# experiment's own replication noise — the tuning's included, which the bootstrap intervals of one
-# run do not cover. Deterministic: same build, same table (timings aside). Needs jq.
-# Environment: JOBS (threads per experiment, default 2), EXPERIMENTS (default "cbr hospital casebase lm"),
-# REUSE=1 (keep the runs whose headline.json exists: rebuild the table only).
+# Runs `mforge experiment E --seed S -j JOBS --json` with each experiment's full default configuration
+# (E in cbr, hospital, casebase, lm, qlearn, pomdp-cost) for every seed, keeps every output directory
+# under out/bench/experiment_seeds/E-S/, and writes the table of headline figures with their mean,
+# minimum and maximum to docs/benchmarks/experiment_seeds.md.
+# Every experiment derives its fields' and runs' seeds as S + offset + index (indices below 100 000),
+# so seeds closer than that share fields and runs; the default seeds, 1 100001 200001 300001 400001,
+# give five replications that share nothing (seed 1 is the one docs/results/ holds). Each one redraws
+# the test, training and logged fields and the runs' random streams, and so the tuned baseline and
+# our library: the spread is the experiment's replication noise, the tuning's included, which the
+# bootstrap intervals of one run do not cover. Deterministic: same build, same table (timings aside).
+# Needs jq.
+# Environment: JOBS (threads per experiment, default 2), EXPERIMENTS (default "cbr hospital casebase
+# lm qlearn pomdp-cost"), REUSE=1 (keep the runs whose headline.json exists: rebuild the table only),
+# TAG (write the table to out/bench/experiment_seeds/TAG.md instead of docs/).
 set -euo pipefail
 
 [[ $# -ge 1 ]] || { echo "usage: $0 BUILD_DIR [SEED ...]" >&2; exit 2; }
@@ -20,14 +24,15 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 build="$(cd "$1" && pwd)"
 shift
 seeds=("$@")
-[[ ${#seeds[@]} -gt 0 ]] || seeds=(1 2 3 4 5)
+[[ ${#seeds[@]} -gt 0 ]] || seeds=(1 100001 200001 300001 400001)
 mforge="$build/mforge"
 [[ -x "$mforge" ]] || { echo "$mforge not found (build the mforge target)" >&2; exit 2; }
 command -v jq >/dev/null || { echo "$0 needs jq (apt-get install jq)" >&2; exit 2; }
 jobs="${JOBS:-2}"
-read -r -a experiments <<< "${EXPERIMENTS:-cbr hospital casebase lm}"
+read -r -a experiments <<< "${EXPERIMENTS:-cbr hospital casebase lm qlearn pomdp-cost}"
 out="$root/out/bench/experiment_seeds"
 doc="$root/docs/benchmarks/experiment_seeds.md"
+[[ -z "${TAG:-}" ]] || doc="$out/$TAG.md"
 mkdir -p "$out"
 
 for e in "${experiments[@]}"; do
@@ -101,16 +106,19 @@ has() { [[ " ${experiments[*]} " == *" $1 "* ]]; }
   echo "Regenerate (from the repository root, after building the \`mforge\` target):"
   echo
   echo '```sh'
-  echo "bench/experiment_seeds.sh BUILD_DIR ${seeds[*]}"
+  echo "${TAG:+TAG=$TAG }bench/experiment_seeds.sh BUILD_DIR ${seeds[*]}"
   echo '```'
   echo
   echo "Machine: $(uname -srm), $(nproc) cores; \`-j $jobs\`; the runs' wall times add up to $wall s."
   echo
   echo "Each row is one complete run of the experiment's full default configuration with \`--seed S\`"
   echo "(seed 1 is what \`docs/results/\` holds). The seed draws everything: the test, training and logged"
-  echo "fields, the runs' random streams, and so the tuned static baseline and our library. The spread"
-  echo "across seeds is the experiment's replication noise, the tuning's own included, which a single"
-  echo "run's bootstrap or Wilson intervals do not cover. Outputs: \`out/bench/experiment_seeds/EXPERIMENT-S/\`."
+  echo "fields, the runs' random streams, and so the tuned static baseline and our library. Every"
+  echo "experiment numbers its fields and runs S + offset + index with indices below 100 000, so seeds"
+  echo "100 000 apart share nothing, and seeds closer than that share fields (seeds 1 and 2 share 39 of"
+  echo "experiment 1's 40 test fields per density). The spread across independent seeds is the"
+  echo "experiment's replication noise, the tuning's own included, which a single run's bootstrap or"
+  echo "Wilson intervals do not cover. Outputs: \`out/bench/experiment_seeds/EXPERIMENT-S/\`."
   echo
   if has cbr; then
     echo "## Experiment 1: CBR vs NLopt-tuned static GoTo (must-show: ≥ 17 % in both, never fewer solved)"
@@ -143,6 +151,21 @@ has() { [[ " ${experiments[*]} " == *" $1 "* ]]; }
       "ballooning min %|%.1f|[.series[] | select(.lm and (.series | test(\"balloon\")))] | min_by(.completion) | .completion * 100" \
       "non-LM at 0.15 %|%.1f|.nolm_completion_15 * 100" "non-LM at 0.20 %|%.1f|.nolm_completion_20 * 100" \
       "fields (seeds)|%s|[.series[] | \"\\(.set)=\\(.field_seed)\"] | unique | join(\" \")"
+    echo
+  fi
+  if has qlearn; then
+    echo "## Experiment 4b: Q-learning on the intercept scenario (must-show: learned beats the hand-written FSA)"
+    echo
+    table qlearn "learned success %|%.1f|.learned_success * 100" "hand-written FSA %|%.1f|.handmade_success * 100" \
+      "learned − FSA|%.1f|(.learned_success - .handmade_success) * 100" "before training %|%.1f|.initial_success * 100"
+    echo
+  fi
+  if has pomdp-cost; then
+    echo "## Experiment 4: room clearing, payoff vs cost of failure (must-show: plan ≥ baseline, above from 1000)"
+    echo
+    table pomdp-cost "plan ≥ baseline at every cost|%s|if .pomdp_at_least_baseline then \"yes\" else \"no\" end" \
+      "plan > baseline from 1000|%s|if .pomdp_above_baseline_from_1000 then \"yes\" else \"no\" end" \
+      "payoff gap at the last cost|%.1f|(.pomdp_payoff[-1] - .baseline_payoff[-1])"
     echo
   fi
 } > "$doc.tmp"
