@@ -35,23 +35,20 @@ doc="$root/docs/benchmarks/experiment_seeds.md"
 [[ -z "${TAG:-}" ]] || doc="$out/$TAG.md"
 mkdir -p "$out"
 
+wall=0  # the runs' wall times, kept ones included
 for e in "${experiments[@]}"; do
   for s in "${seeds[@]}"; do
     dir="$out/$e-$s"
-    if [[ "${REUSE:-0}" == 1 && -s "$dir/headline.json" ]]; then continue; fi
-    mkdir -p "$dir"
-    echo "experiment $e --seed $s" >&2
-    t0=$(date +%s)
-    (cd "$root" && "$mforge" experiment "$e" --seed "$s" -j "$jobs" -q -o "$dir" --json) > "$dir/headline.json.tmp"
-    mv "$dir/headline.json.tmp" "$dir/headline.json"
-    echo "$(( $(date +%s) - t0 ))" > "$dir/seconds"
-    echo "  $(cat "$dir/seconds") s" >&2
-  done
-done
-wall=0
-for e in "${experiments[@]}"; do
-  for s in "${seeds[@]}"; do
-    if [[ -s "$out/$e-$s/seconds" ]]; then wall=$(( wall + $(cat "$out/$e-$s/seconds") )); fi
+    if [[ "${REUSE:-0}" != 1 || ! -s "$dir/headline.json" ]]; then
+      mkdir -p "$dir"
+      echo "experiment $e --seed $s" >&2
+      t0=$(date +%s)
+      (cd "$root" && "$mforge" experiment "$e" --seed "$s" -j "$jobs" -q -o "$dir" --json) > "$dir/headline.json.tmp"
+      mv "$dir/headline.json.tmp" "$dir/headline.json"
+      echo "$(( $(date +%s) - t0 ))" > "$dir/seconds"
+      echo "  $(cat "$dir/seconds") s" >&2
+    fi
+    if [[ -s "$dir/seconds" ]]; then wall=$(( wall + $(cat "$dir/seconds") )); fi
   done
 done
 

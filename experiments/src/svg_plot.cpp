@@ -148,10 +148,13 @@ std::string renderLinePlot(const LinePlot& plot) {
   double blo = std::numeric_limits<double>::infinity(), bhi = -blo;
   for (const auto& s : plot.series) range(s.lo, blo, bhi), range(s.hi, blo, bhi);
   if (blo <= bhi) {
-    const double reach = ylo <= yhi ? plot.bar_reach * std::max(yhi - ylo, 1.0) : std::numeric_limits<double>::infinity();
-    const double lo_cut = ylo <= yhi ? ylo - reach : blo, hi_cut = ylo <= yhi ? yhi + reach : bhi;
-    ylo = std::min(ylo, std::max(blo, lo_cut));
-    yhi = std::max(yhi, std::min(bhi, hi_cut));
+    if (ylo <= yhi) {  // with points to measure the span by; bars alone set the axis
+      const double reach = plot.bar_reach * std::max(yhi - ylo, 1.0);
+      blo = std::max(blo, ylo - reach);
+      bhi = std::min(bhi, yhi + reach);
+    }
+    ylo = std::min(ylo, blo);
+    yhi = std::max(yhi, bhi);
   }
   if (xlo > xhi) xlo = 0, xhi = 1;
   if (ylo > yhi) ylo = 0, yhi = 1;
