@@ -6,7 +6,8 @@
 # Every runtime header and source goes into the emitted project except compile.cpp: the robot gets
 # the compiled tables, not the IR compiler.
 file(GLOB MFORGE_EMIT_RUNTIME_FILES CONFIGURE_DEPENDS
-     ${PROJECT_SOURCE_DIR}/runtime/include/mforge/runtime/*.hpp ${PROJECT_SOURCE_DIR}/runtime/src/*.cpp)
+     ${PROJECT_SOURCE_DIR}/runtime/include/mforge/runtime/*.hpp ${PROJECT_SOURCE_DIR}/runtime/src/*.hpp
+     ${PROJECT_SOURCE_DIR}/runtime/src/*.cpp)
 list(FILTER MFORGE_EMIT_RUNTIME_FILES EXCLUDE REGEX "/src/compile\\.cpp$")
 list(SORT MFORGE_EMIT_RUNTIME_FILES)
 file(GLOB MFORGE_EMIT_TEMPLATES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/templates/*)

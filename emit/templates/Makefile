@@ -9,7 +9,7 @@ CXXFLAGS ?=
 LDFLAGS ?=
 MISSION_FLAGS := -std=c++17 -O2 -fno-exceptions -fno-rtti -ffp-contract=off -Wall -Wextra
 SOURCES := main.cpp mission_tables.cpp $(sort $(wildcard runtime/src/*.cpp))
-HEADERS := mission_tables.hpp $(sort $(wildcard runtime/include/mforge/runtime/*.hpp))
+HEADERS := mission_tables.hpp $(sort $(wildcard runtime/include/mforge/runtime/*.hpp runtime/src/*.hpp))
 BUILD_LINE := $(CXX) $(MISSION_FLAGS) $(CXXFLAGS) -Iruntime/include -I. $(SOURCES) $(LDFLAGS) -o mission
 
 mission: $(SOURCES) $(HEADERS) build.flags

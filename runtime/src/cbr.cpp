@@ -36,8 +36,10 @@ struct Scratch {
   double x[kMaxObstacles], y[kMaxObstacles];  // centre in the goal's frame
   double centre[kMaxObstacles];               // |c| (the sort key)
   double radius[kMaxObstacles];               // inflated
-  double angle[kMaxObstacles];                // bearing of the centre from the goal direction, degrees
-  double half[kMaxObstacles];                 // half the angular width of the inflated disc (180 inside)
+  // atan2 arguments and results, bearings at [0, count), half-widths at [count, 2 count): the bearing of
+  // the centre from the goal direction, and half the angular width of the inflated disc (180 inside),
+  // in degrees.
+  double atan_y[2 * kMaxObstacles], atan_x[2 * kMaxObstacles], atan_deg[2 * kMaxObstacles];
   int order[kMaxObstacles];                   // indices by increasing centre (stable)
   // Sorted copies for the region stage.
   double s_dist[kMaxObstacles], s_radius[kMaxObstacles], s_angle[kMaxObstacles], s_half[kMaxObstacles];
@@ -175,11 +177,19 @@ void cbrSpatialFeatures(const CbrFeatureConfig& cfg, Vec2 goal_ego, const Obstac
   }
   // Bearings and half-widths asin(r / |c|) = atan2(r / |c|, sqrt(1 - (r / |c|)^2)); an obstacle the
   // robot is inside covers every direction.
+  // Both atan2 of every obstacle in one array call (SIMD lanes, bit-identical to atan2Deg one by one).
   for (int i = 0; i < count; ++i) {
-    w.angle[i] = atan2Deg(w.y[i], w.x[i]);
     const double s = w.radius[i] / w.centre[i];
-    w.half[i] = w.centre[i] <= w.radius[i] ? 180.0 : atan2Deg(s, std::sqrt(maxD(0.0, 1.0 - s * s)));
+    w.atan_y[i] = w.y[i];
+    w.atan_x[i] = w.x[i];
+    w.atan_y[count + i] = s;
+    w.atan_x[count + i] = std::sqrt(maxD(0.0, 1.0 - s * s));
   }
+  if (count > 0) atan2DegArray(w.atan_y, w.atan_x, w.atan_deg, 2 * count);
+  const double* bearing = w.atan_deg;
+  double* half_width = w.atan_deg + count;
+  for (int i = 0; i < count; ++i)
+    if (w.centre[i] <= w.radius[i]) half_width[i] = 180.0;
   // Sort by centre distance (stable insertion: the input is usually nearest first already).
   for (int i = 0; i < count; ++i) {
     int k = i;
@@ -194,8 +204,8 @@ void cbrSpatialFeatures(const CbrFeatureConfig& cfg, Vec2 goal_ego, const Obstac
     const bool inside = w.centre[o] <= w.radius[o];
     w.s_dist[i] = inside ? 0.0 : w.centre[o] - w.radius[o];
     w.s_radius[i] = w.radius[o];
-    w.s_angle[i] = w.angle[o];
-    w.s_half[i] = w.half[o];
+    w.s_angle[i] = bearing[o];
+    w.s_half[i] = half_width[o];
   }
 
   // Each obstacle's presence per region (its angular overlap with the region as a fraction of it), then

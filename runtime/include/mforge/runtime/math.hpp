@@ -151,6 +151,18 @@ inline double atan2Deg(double y, double x) {
   return a * kRadToDeg;
 }
 
+// atan2Deg over arrays: out[i] = atan2Deg(y[i], x[i]) for i < n, bit for bit (a NaN where atan2Deg
+// gives one; math_simd.cpp). On x86-64 it runs the same IEEE operations in SIMD lanes (4 with AVX2
+// where the CPU has it, else 2 with SSE2), branches turned into selects; elsewhere it loops over
+// atan2Deg. out may alias neither input.
+void atan2DegArray(const double* y, const double* x, double* out, int n);
+namespace detail {
+// For the tests: the lane count atan2DegArray uses here (1 = the scalar loop, 2 = SSE2, 4 = AVX2), and
+// the same computation at a given count (one of 1, 2 and that count; anything else runs the scalar loop).
+int atan2DegArrayLanes();
+void atan2DegArrayWith(int lanes, const double* y, const double* x, double* out, int n);
+}  // namespace detail
+
 // Rotates v counter-clockwise by deg degrees.
 inline Vec2 rotateDeg(Vec2 v, double deg) {
   double c = cosDeg(deg), s = sinDeg(deg);
