@@ -55,16 +55,31 @@ double segmentDistance2(Vec2 p, Vec2 a, Vec2 b, Vec2* nearest) {
 
 double pointDistance(Vec2 a, Vec2 b) { return std::sqrt(CGAL::to_double(CGAL::squared_distance(pt(a), pt(b)))); }
 
-Vec2 toLocal(const Pose& pose, Vec2 offset) {
-  double c = std::cos(pose.heading), s = std::sin(pose.heading);
-  return Vec2{c * offset.x + s * offset.y, -s * offset.x + c * offset.y};
-}
+// World axes -> the robot's frame (x ahead, y left), with the heading's cosine and sine computed once
+// per sensing call rather than once per solid (the same values).
+struct LocalFrame {
+  double c, s;
+  explicit LocalFrame(const Pose& pose) : c(std::cos(pose.heading)), s(std::sin(pose.heading)) {}
+  Vec2 operator()(Vec2 offset) const { return Vec2{c * offset.x + s * offset.y, -s * offset.x + c * offset.y}; }
+};
 
 bool nearer(const Sensed& a, const Sensed& b) {
   if (a.distance != b.distance) return a.distance < b.distance;
   if (a.kind != b.kind) return a.kind < b.kind;
   if (a.index != b.index) return a.index < b.index;
   return a.segment < b.segment;
+}
+
+// The nearest max_count of `out`, nearest first. `nearer` orders any two distinct solids strictly
+// (distance, then kind, index and segment), so selecting the first max_count and sorting only them
+// gives exactly the prefix a full sort would.
+void sortNearest(std::vector<Sensed>& out, std::size_t max_count) {
+  auto order = [](const Sensed& a, const Sensed& b) { return nearer(a, b); };  // inlined, unlike &nearer
+  if (out.size() > max_count) {
+    std::nth_element(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(max_count), out.end(), order);
+    out.resize(max_count);
+  }
+  std::sort(out.begin(), out.end(), order);
 }
 
 }  // namespace
@@ -141,17 +156,38 @@ bool insideArea(const World& world, Vec2 p) {
   return p.x >= 0 && p.x <= world.width && p.y >= 0 && p.y <= world.height;
 }
 
-std::vector<Sensed> senseObstacles(const World& world, const Pose& pose, double range) {
-  std::vector<Sensed> out;
+std::vector<Sensed> senseObstacles(const World& world, const Pose& pose, double range, std::size_t max_count) {
+  // The obstacles in range as (distance, index) first: only the nearest max_count of them can be among
+  // the nearest max_count solids, and only those become reports (a field holds hundreds of
+  // obstacles, the robot gets 128).
+  struct Near {
+    double distance;
+    int index;
+  };
+  std::vector<Near> near;
+  near.reserve(world.obstacles.size());
   for (std::size_t i = 0; i < world.obstacles.size(); ++i) {
     const Obstacle& o = world.obstacles[i];
     double d = std::max(0.0, pointDistance(pose.position, o.center) - o.radius);
-    if (d > range) continue;
+    if (d <= range) near.push_back(Near{d, static_cast<int>(i)});
+  }
+  if (near.size() > max_count) {
+    std::nth_element(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(max_count), near.end(),
+                     [](const Near& a, const Near& b) { return a.distance != b.distance ? a.distance < b.distance : a.index < b.index; });
+    near.resize(max_count);
+  }
+  std::vector<Sensed> out;
+  out.reserve(near.size());
+  const LocalFrame toLocal(pose);
+  for (const Near& n : near) {
+    const Obstacle& o = world.obstacles[static_cast<std::size_t>(n.index)];
+    const double d = n.distance;
+    const std::size_t i = static_cast<std::size_t>(n.index);
     Sensed s;
     s.kind = Sensed::Kind::kObstacle;
     s.index = static_cast<int>(i);
     s.offset = Vec2{o.center.x - pose.position.x, o.center.y - pose.position.y};
-    s.local = toLocal(pose, s.offset);
+    s.local = toLocal(s.offset);
     s.radius = o.radius;
     s.distance = d;
     out.push_back(s);
@@ -165,16 +201,18 @@ std::vector<Sensed> senseObstacles(const World& world, const Pose& pose, double 
     s.index = wall;
     s.segment = seg;
     s.offset = Vec2{q.x - pose.position.x, q.y - pose.position.y};
-    s.local = toLocal(pose, s.offset);
+    s.local = toLocal(s.offset);
     s.distance = d;
     out.push_back(s);
   });
-  std::sort(out.begin(), out.end(), nearer);
+  sortNearest(out, max_count);
   return out;
 }
 
-std::vector<Sensed> senseObjects(const World& world, const Pose& pose, double range, std::uint32_t mask, double t) {
+std::vector<Sensed> senseObjects(const World& world, const Pose& pose, double range, std::uint32_t mask, double t,
+                                 std::size_t max_count) {
   std::vector<Sensed> out;
+  const LocalFrame toLocal(pose);
   auto consider = [&](Sensed::Kind kind, int index, Vec2 c, double r, std::uint32_t bits) {
     if (mask != ~0u && (bits & mask) == 0) return;
     double d = std::max(0.0, pointDistance(pose.position, c) - r);
@@ -183,7 +221,7 @@ std::vector<Sensed> senseObjects(const World& world, const Pose& pose, double ra
     s.kind = kind;
     s.index = index;
     s.offset = Vec2{c.x - pose.position.x, c.y - pose.position.y};
-    s.local = toLocal(pose, s.offset);
+    s.local = toLocal(s.offset);
     s.radius = r;
     s.distance = d;
     s.class_bits = bits;
@@ -195,7 +233,7 @@ std::vector<Sensed> senseObjects(const World& world, const Pose& pose, double ra
   for (std::size_t i = 0; i < world.moving.size(); ++i)
     consider(Sensed::Kind::kMoving, static_cast<int>(i), positionAt(world.moving[i], t), world.moving[i].radius,
              world.moving[i].class_bits);
-  std::sort(out.begin(), out.end(), nearer);
+  sortNearest(out, max_count);
   return out;
 }
 

@@ -295,8 +295,12 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
       f.pose = r.pose;
       Pose sp{Vec2{r.pose.x, r.pose.y}, r.pose.heading_deg * rt::kDegToRad};
       rt::Vec2 me(r.pose.x, r.pose.y);
+      // rt::worldToEgo(me + offset, me, heading) with the rotation's cosine and sine computed once per
+      // cycle (the same values).
+      const double ego_c = rt::cosDeg(-r.pose.heading_deg), ego_s = rt::sinDeg(-r.pose.heading_deg);
       auto ego = [&](Vec2 offset) {
-        rt::Vec2 e = rt::worldToEgo(me + rt::Vec2(offset.x, offset.y), me, r.pose.heading_deg);
+        const rt::Vec2 v = (me + rt::Vec2(offset.x, offset.y)) - me;
+        rt::Vec2 e(v.x * ego_c - v.y * ego_s, v.x * ego_s + v.y * ego_c);
         if (opt.sensor_noise > 0.0) {
           e.x += opt.sensor_noise * noise.gauss();
           e.y += opt.sensor_noise * noise.gauss();
@@ -307,7 +311,7 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
       f.has_obstacles = true;
       f.obstacles_time = t;
       f.num_obstacles = 0;
-      for (const Sensed& s : senseObstacles(live, sp, opt.sensor_range)) {
+      for (const Sensed& s : senseObstacles(live, sp, opt.sensor_range, rt::kMaxObstacles)) {
         if (f.num_obstacles == rt::kMaxObstacles) break;
         f.obstacles[f.num_obstacles++] =
             rt::Obstacle{ego(s.offset), s.kind == Sensed::Kind::kWall ? 0.1 : s.radius};
@@ -316,7 +320,7 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
       f.has_objects = true;
       f.objects_time = t;
       f.num_objects = 0;
-      for (const Sensed& s : senseObjects(live, sp, opt.sensor_range, ~0u, t)) {
+      for (const Sensed& s : senseObjects(live, sp, opt.sensor_range, ~0u, t, rt::kMaxObjects)) {
         if (f.num_objects == rt::kMaxObjects) break;
         rt::PerceivedObject o;
         if (s.kind == Sensed::Kind::kMoving) {

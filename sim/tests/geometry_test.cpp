@@ -1,5 +1,8 @@
 // Collision, clearance, sensing and ray queries against hand-computed answers.
 #include <cmath>
+#include <cstring>
+#include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -98,6 +101,47 @@ TEST(Geometry, SenseObstaclesEgocentric) {
   EXPECT_DOUBLE_EQ(far[2].distance, 5.0);
   EXPECT_DOUBLE_EQ(far[2].offset.x, -5.0);
   EXPECT_NEAR(far[2].local.y, 5.0, 1e-12);  // to the left when facing north
+}
+
+// The nearest max_count are the first max_count of the full list, in the same order, with the same
+// bits: on random worlds whose obstacles sit on a coarse grid with repeated radii (so many ties in
+// distance, broken by kind and index), with walls and posts, from random poses.
+TEST(Geometry, SenseNearestIsThePrefixOfTheFullList) {
+  std::mt19937_64 rng(7);
+  auto same = [](const Sensed& a, const Sensed& b) {
+    return a.kind == b.kind && a.index == b.index && a.segment == b.segment && a.class_bits == b.class_bits &&
+           std::memcmp(&a.offset, &b.offset, sizeof a.offset) == 0 && std::memcmp(&a.local, &b.local, sizeof a.local) == 0 &&
+           std::memcmp(&a.radius, &b.radius, sizeof a.radius) == 0 &&
+           std::memcmp(&a.distance, &b.distance, sizeof a.distance) == 0;
+  };
+  long compared = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    std::string ovl = "MISSION-AREA 40 40\n";
+    const int obstacles = 50 + static_cast<int>(rng() % 300);
+    for (int i = 0; i < obstacles; ++i)
+      ovl += "OBSTACLE " + std::to_string(rng() % 41) + " " + std::to_string(rng() % 41) + " " +
+             std::to_string(1 + rng() % 2) + "\n";
+    ovl += "WALL \"w\" 0 0 40 0 40 40\n\nWALL \"post\" 20 20\n\n";
+    for (int i = 0; i < 30; ++i)
+      ovl += "OBJECT " + std::to_string(rng() % 41) + " " + std::to_string(rng() % 41) + " 1 Fixed red\n";
+    auto w = readOvl(ovl, "t.ovl");
+    ASSERT_TRUE(w.ok()) << w.error().str();
+    for (int k = 0; k < 10; ++k) {
+      Pose pose{{static_cast<double>(rng() % 41), static_cast<double>(rng() % 41)}, static_cast<double>(rng() % 628) / 100.0};
+      const double range = k % 3 == 0 ? 1000.0 : 3.0 + static_cast<double>(rng() % 20);
+      const auto all = senseObstacles(*w, pose, range);
+      const auto objects = senseObjects(*w, pose, range);
+      for (std::size_t count : {std::size_t{0}, std::size_t{1}, std::size_t{7}, std::size_t{128}, all.size(), all.size() + 5}) {
+        const auto nearest = senseObstacles(*w, pose, range, count);
+        ASSERT_EQ(nearest.size(), std::min(count, all.size()));
+        for (std::size_t i = 0; i < nearest.size(); ++i, ++compared) ASSERT_TRUE(same(nearest[i], all[i])) << trial << " " << i;
+        const auto near_objects = senseObjects(*w, pose, range, ~0u, 0.0, count);
+        ASSERT_EQ(near_objects.size(), std::min(count, objects.size()));
+        for (std::size_t i = 0; i < near_objects.size(); ++i, ++compared) ASSERT_TRUE(same(near_objects[i], objects[i]));
+      }
+    }
+  }
+  EXPECT_GT(compared, 50000);
 }
 
 TEST(Geometry, SenseObjectsByClass) {

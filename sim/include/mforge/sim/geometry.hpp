@@ -66,12 +66,17 @@ struct Sensed {
   std::uint32_t class_bits = 0;  // objects only
 };
 
-// Solids whose surface is within `range` of the robot's centre, nearest first (ties: file order).
-std::vector<Sensed> senseObstacles(const World& world, const Pose& pose, double range);
+// Solids whose surface is within `range` of the robot's centre, nearest first (ties: file order); at
+// most the nearest `max_count` of them (the same ones, in the same order, as the first max_count of
+// the full list).
+std::vector<Sensed> senseObstacles(const World& world, const Pose& pose, double range,
+                                   std::size_t max_count = static_cast<std::size_t>(-1));
 // Objects (static ones, and moving ones at time t) whose edge is within `range`, restricted to
-// those with a class bit in `class_mask` (all objects when class_mask is ~0u), nearest first.
+// those with a class bit in `class_mask` (all objects when class_mask is ~0u), nearest first; at most
+// the nearest `max_count`.
 std::vector<Sensed> senseObjects(const World& world, const Pose& pose, double range,
-                                 std::uint32_t class_mask = ~0u, double t = 0.0);
+                                 std::uint32_t class_mask = ~0u, double t = 0.0,
+                                 std::size_t max_count = static_cast<std::size_t>(-1));
 
 // First solid hit by a ray from `origin` in direction `angle` (radians) within max_range.
 struct RayHit {
