@@ -8,8 +8,8 @@
 # under out/bench/experiment_seeds/E-S/, and writes the table of headline figures with their mean,
 # minimum and maximum to docs/benchmarks/experiment_seeds.md.
 # Every experiment derives its fields' and runs' seeds as S + offset + index (indices below 100 000),
-# so seeds closer than that share fields and runs; the default seeds, 1 100001 200001 300001 400001,
-# give five replications that share nothing (seed 1 is the one docs/results/ holds). Each one redraws
+# so seeds closer than that share fields and runs; the default seeds, 1 100001 … 900001, give ten
+# replications that share nothing (seed 1 is the one docs/results/ holds). Each one redraws
 # the test, training and logged fields and the runs' random streams, and so the tuned baseline and
 # our library: the spread is the experiment's replication noise, the tuning's included, which the
 # bootstrap intervals of one run do not cover. Deterministic: same build, same table (timings aside).
@@ -24,7 +24,7 @@ root="$(cd "$(dirname "$0")/.." && pwd)"
 build="$(cd "$1" && pwd)"
 shift
 seeds=("$@")
-[[ ${#seeds[@]} -gt 0 ]] || seeds=(1 100001 200001 300001 400001)
+[[ ${#seeds[@]} -gt 0 ]] || seeds=(1 100001 200001 300001 400001 500001 600001 700001 800001 900001)
 mforge="$build/mforge"
 [[ -x "$mforge" ]] || { echo "$mforge not found (build the mforge target)" >&2; exit 2; }
 command -v jq >/dev/null || { echo "$0 needs jq (apt-get install jq)" >&2; exit 2; }
