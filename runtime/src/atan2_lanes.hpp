@@ -19,8 +19,9 @@ namespace mforge::runtime::simd {
 // code to the other.
 namespace {
 
-constexpr double kTan15 = 0.26794919243112270;
-constexpr double kSqrt3 = 1.7320508075688772;
+using detail::kAtanSeries;
+using detail::kSqrt3;
+using detail::kTan15;
 
 // One vector of atan2Deg, written once for every width: Ops names the vector type V and its operations.
 template <class Ops>
@@ -38,21 +39,11 @@ inline typename Ops::V atan2DegLanes(typename Ops::V y, typename Ops::V x) {
   const V reduce = Ops::gt(t, Ops::set(kTan15));
   const V reduced = Ops::div(Ops::sub(Ops::mul(Ops::set(kSqrt3), t), Ops::set(1.0)), Ops::add(Ops::set(kSqrt3), t));
   const V arg = Ops::select(reduce, reduced, t);
-  // atanKernel: p = p * -z + 1/k, k = 23, 21, ..., 1, from p = 1/25.
+  // atanKernel, coefficient by coefficient.
   const V minus_z = Ops::bxor(Ops::mul(arg, arg), sign);
-  V p = Ops::set(1.0 / 25.0);
-  p = Ops::add(Ops::mul(p, minus_z), Ops::set(1.0 / 23.0));
-  p = Ops::add(Ops::mul(p, minus_z), Ops::set(1.0 / 21.0));
-  p = Ops::add(Ops::mul(p, minus_z), Ops::set(1.0 / 19.0));
-  p = Ops::add(Ops::mul(p, minus_z), Ops::set(1.0 / 17.0));
-  p = Ops::add(Ops::mul(p, minus_z), Ops::set(1.0 / 15.0));
-  p = Ops::add(Ops::mul(p, minus_z), Ops::set(1.0 / 13.0));
-  p = Ops::add(Ops::mul(p, minus_z), Ops::set(1.0 / 11.0));
-  p = Ops::add(Ops::mul(p, minus_z), Ops::set(1.0 / 9.0));
-  p = Ops::add(Ops::mul(p, minus_z), Ops::set(1.0 / 7.0));
-  p = Ops::add(Ops::mul(p, minus_z), Ops::set(1.0 / 5.0));
-  p = Ops::add(Ops::mul(p, minus_z), Ops::set(1.0 / 3.0));
-  p = Ops::add(Ops::mul(p, minus_z), Ops::set(1.0));
+  V p = Ops::set(kAtanSeries[0]);
+#pragma GCC unroll 12
+  for (int k = 1; k < 13; ++k) p = Ops::add(Ops::mul(p, minus_z), Ops::set(kAtanSeries[k]));
   const V kernel = Ops::mul(arg, p);
   V a = Ops::select(reduce, Ops::add(Ops::set(kPi / 6.0), kernel), kernel);
   a = Ops::select(swap, Ops::sub(Ops::set(kPi / 2.0), a), a);

@@ -79,22 +79,18 @@ inline double cosKernel(double x) {
   p = p * z + 0.5;                                     // 1/2!
   return 1.0 - z * p;
 }
-// atan on [0, tan(15 deg)] (series to x^25; error < 3e-16).
+// atan on [0, tan(15 deg)] (series to x^25; error < 3e-16): t * p(-t^2) with p's coefficients
+// 1/25, 1/23, ..., 1/3, 1 in Horner order. atan2Deg reduces larger arguments with
+// atan(t) = pi/6 + atan((sqrt(3) t - 1) / (sqrt(3) + t)). atan2_lanes.hpp runs the same steps in SIMD.
+constexpr double kAtanSeries[13] = {1.0 / 25.0, 1.0 / 23.0, 1.0 / 21.0, 1.0 / 19.0, 1.0 / 17.0, 1.0 / 15.0, 1.0 / 13.0,
+                                    1.0 / 11.0, 1.0 / 9.0,  1.0 / 7.0,  1.0 / 5.0,  1.0 / 3.0,  1.0};
+constexpr double kTan15 = 0.26794919243112270;
+constexpr double kSqrt3 = 1.7320508075688772;
 inline double atanKernel(double t) {
-  double z = t * t;
-  double p = 1.0 / 25.0;
-  p = p * -z + 1.0 / 23.0;
-  p = p * -z + 1.0 / 21.0;
-  p = p * -z + 1.0 / 19.0;
-  p = p * -z + 1.0 / 17.0;
-  p = p * -z + 1.0 / 15.0;
-  p = p * -z + 1.0 / 13.0;
-  p = p * -z + 1.0 / 11.0;
-  p = p * -z + 1.0 / 9.0;
-  p = p * -z + 1.0 / 7.0;
-  p = p * -z + 1.0 / 5.0;
-  p = p * -z + 1.0 / 3.0;
-  p = p * -z + 1.0;
+  const double minus_z = -(t * t);
+  double p = kAtanSeries[0];
+#pragma GCC unroll 12
+  for (int k = 1; k < 13; ++k) p = p * minus_z + kAtanSeries[k];
   return t * p;
 }
 // Reduces degrees to [0, 360) and then to a quadrant q in 0..3 and a remainder in [-45, 45].
@@ -140,10 +136,8 @@ inline double atan2Deg(double y, double x) {
   if (ax == 0.0 && ay == 0.0) return 0.0;
   bool swap = ay > ax;
   double t = swap ? ax / ay : ay / ax;  // in [0, 1]
-  constexpr double kTan15 = 0.26794919243112270;
-  constexpr double kSqrt3 = 1.7320508075688772;
   double a;
-  if (t > kTan15) a = kPi / 6.0 + detail::atanKernel((kSqrt3 * t - 1.0) / (kSqrt3 + t));
+  if (t > detail::kTan15) a = kPi / 6.0 + detail::atanKernel((detail::kSqrt3 * t - 1.0) / (detail::kSqrt3 + t));
   else a = detail::atanKernel(t);
   if (swap) a = kPi / 2.0 - a;
   if (x < 0.0) a = kPi - a;
