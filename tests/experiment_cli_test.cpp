@@ -163,7 +163,9 @@ TEST(ExperimentCli, CbrHospitalCasebaseSmallRuns) {
   EXPECT_EQ(cj["shipped_found"].get<bool>(), have);
   EXPECT_TRUE(cj.contains("learned_improvement_pct"));
   EXPECT_EQ(cj.contains("shipped_solved"), have);
-  if (!have) EXPECT_TRUE(cj["shipped_improvement_pct"].is_null());
+  if (!have) {
+    EXPECT_TRUE(cj["shipped_improvement_pct"].is_null());
+  }
   EXPECT_TRUE(std::filesystem::exists(cdir + "/casebase.md"));
 
   EXPECT_EQ(runMforge("experiment cbr --runs 0").code, 2);

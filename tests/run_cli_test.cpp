@@ -249,8 +249,8 @@ INSTANTIATE_TEST_SUITE_P(MustShow, RunDemo,
                          ::testing::Values(Demo{"usability_demos-2000", "sample_coc.cdl", "gt_campus.ovl", 1},
                                            Demo{"usability_demos-2000", "sample_airport.cdl", "airport.ovl", 2},
                                            Demo{"usability_demos-1997/Task1", "example.cdl", "World_A.ovl", 1}),
-                         [](const ::testing::TestParamInfo<Demo>& info) {
-                           std::string name = info.param.mission;
+                         [](const ::testing::TestParamInfo<Demo>& param_info) {
+                           std::string name = param_info.param.mission;
                            return name.substr(0, name.find('.'));
                          });
 

@@ -15,7 +15,7 @@ namespace {
 TEST(EmitProject, HoldsTheRuntimeButNotTheCompiler) {
   rt::Program p;
   p.robot_name = "R\"1\\";
-  mforge::emit::EmitInfo info{"m.cdl", "R1"};
+  mforge::emit::EmitInfo info{"m.cdl", "R1", {}};
   auto files = mforge::emit::emitProject(p, info);
   auto has = [&](const std::string& path) {
     return std::any_of(files.begin(), files.end(), [&](const auto& f) { return f.path == path; });
@@ -38,14 +38,14 @@ TEST(EmitTables, ListEveryRowAndEscapeStrings) {
   p.schemas.resize(2);
   p.schemas[1].weight = 0.1;
   p.schemas[1].goal = rt::Vec2(-0.0, 1e300);
-  std::string t = mforge::emit::writeTables(p, {"m.cdl", "R1"});
+  std::string t = mforge::emit::writeTables(p, {"m.cdl", "R1", {}});
   EXPECT_NE(t.find("\"quote\\\" backslash\\\\ newline\\012\""), std::string::npos) << t;
   EXPECT_NE(t.find("\"$AN_7\""), std::string::npos);
   EXPECT_NE(t.find("Vec2(-0.0, 1.0000000000000001e+300)"), std::string::npos) << t;
   EXPECT_NE(t.find("0.10000000000000001"), std::string::npos);
   EXPECT_NE(t.find("// triggers: no rows"), std::string::npos);
   EXPECT_NE(t.find("program.states.reserve(3)"), std::string::npos);
-  EXPECT_EQ(t, mforge::emit::writeTables(p, {"m.cdl", "R1"}));  // deterministic
+  EXPECT_EQ(t, mforge::emit::writeTables(p, {"m.cdl", "R1", {}}));  // deterministic
 }
 
 TEST(EmitNames, RobotDirectoriesAreSafe) {

@@ -174,8 +174,8 @@ std::string pomdpCostSvg(const PomdpCostResult& result) {
   plot.title = "Room clearing: expected payoff vs cost of failure";
   plot.x_label = "cost of failure";
   plot.y_label = "expected payoff of the plan (exact)";
-  LineSeries pomdp{"POMDP plan (re-solved)", {}, {}, false};
-  LineSeries base{"baseline (plan at cost 100)", {}, {}, true};
+  LineSeries pomdp{"POMDP plan (re-solved)", {}, {}, false, {}, {}, true};
+  LineSeries base{"baseline (plan at cost 100)", {}, {}, true, {}, {}, true};
   for (const auto& p : result.points) {
     pomdp.x.push_back(p.cost), pomdp.y.push_back(p.pomdp_payoff);
     base.x.push_back(p.cost), base.y.push_back(p.baseline_payoff);

@@ -303,9 +303,9 @@ std::string qlearnSvg(const QlearnResult& result, const QlearnConfig& config) {
   plot.title = fmt::format("Intercept: success rate over {} evaluation episodes", config.eval_runs);
   plot.x_label = "training episodes";
   plot.y_label = "success rate (target caught)";
-  LineSeries learned{"QLEARN, greedy", {}, {}, false};
-  LineSeries trained{"QLEARN, as trained", {}, {}, true};
-  LineSeries fsa{"hand-written FSA", {}, {}, true};
+  LineSeries learned{"QLEARN, greedy", {}, {}, false, {}, {}, true};
+  LineSeries trained{"QLEARN, as trained", {}, {}, true, {}, {}, true};
+  LineSeries fsa{"hand-written FSA", {}, {}, true, {}, {}, true};
   for (const QlearnPoint& p : result.curve) {
     learned.x.push_back(p.episodes);
     learned.y.push_back(p.success);

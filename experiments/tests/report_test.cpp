@@ -52,7 +52,7 @@ TEST(SvgPlot, LinePlotHasSeriesLegendAndIsDeterministic) {
   p.title = "T <1>";
   p.x_label = "cost";
   p.y_label = "payoff";
-  p.series = {{"one", {0, 1, 2}, {0, 5, 3}, false}, {"two & more", {0, 2}, {1, -1}, true}};
+  p.series = {{"one", {0, 1, 2}, {0, 5, 3}, false, {}, {}, true}, {"two & more", {0, 2}, {1, -1}, true, {}, {}, true}};
   const std::string svg = renderLinePlot(p);
   EXPECT_EQ(svg.rfind("<svg", 0), 0u);
   EXPECT_NE(svg.find("</svg>"), std::string::npos);

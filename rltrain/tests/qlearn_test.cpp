@@ -76,7 +76,9 @@ TEST(QLearnLog, DecisionsDecomposeIntoTheRunningActionAndTheTriggerBits) {
     ASSERT_TRUE(s.has_q);
     ASSERT_LE(s.q.size(), 1u);
     // A cycle after a decision for action 1 (rewarded in every state) is always a decision.
-    if (prev_action == 1 && s.step == prev_step + 1) EXPECT_EQ(s.q.size(), 1u) << "step " << s.step;
+    if (prev_action == 1 && s.step == prev_step + 1) {
+      EXPECT_EQ(s.q.size(), 1u) << "step " << s.step;
+    }
     if (s.q.empty()) continue;
     const sim::RunLogStep::QDecision& d = s.q[0];
     ++decisions;

@@ -15,6 +15,13 @@
 namespace mforge::runtime {
 namespace {
 
+ExecutorConfig seeded(std::uint64_t seed) {
+  ExecutorConfig c;
+  c.seed = seed;
+  return c;
+}
+
+
 using testing::frameAt;
 using testing::fsaOf;
 using testing::integrate;
@@ -405,7 +412,7 @@ TEST(QLearn, TableSaveLoadRoundTripAndDecay) {
   LoadError err;
   ASSERT_TRUE(compile(qlearnMission(0.3, 20), 0, prog, err)) << err.message;
   auto ex = std::make_unique<Executor>();
-  ASSERT_TRUE(ex->init(prog, ExecutorConfig{1, 1.0}));
+  ASSERT_TRUE(ex->init(prog, seeded(1)));
   Pose pose{0.0, 0.0, 0.0};
   runQ(*ex, 500, pose);
   ex->endRun();
@@ -414,7 +421,7 @@ TEST(QLearn, TableSaveLoadRoundTripAndDecay) {
   std::vector<double> saved(ex->qValues(0), ex->qValues(0) + 16);
   // A fresh executor with another seed starts elsewhere; loading makes it identical.
   auto ex2 = std::make_unique<Executor>();
-  ASSERT_TRUE(ex2->init(prog, ExecutorConfig{99, 1.0}));
+  ASSERT_TRUE(ex2->init(prog, seeded(99)));
   EXPECT_NE(std::vector<double>(ex2->qValues(0), ex2->qValues(0) + 16), saved);
   ASSERT_TRUE(ex2->setQTable(0, saved.data(), 16, ex->qLearner(0).alpha, ex->qLearner(0).epsilon));
   EXPECT_EQ(std::vector<double>(ex2->qValues(0), ex2->qValues(0) + 16), saved);
@@ -437,7 +444,7 @@ TEST(QLearn, InsideAnFsaState) {
   LoadError err;
   ASSERT_TRUE(compile(missionWith(f, DriveSettings{0.5, 0.2, 0.05, false, 1.0}), 0, prog, err)) << err.message;
   auto ex = std::make_unique<Executor>();
-  ASSERT_TRUE(ex->init(prog, ExecutorConfig{2, 1.0}));
+  ASSERT_TRUE(ex->init(prog, seeded(2)));
   Pose pose{0.0, 0.0, 0.0};
   runQ(*ex, 400, pose);
   EXPECT_GT(ex->qLearner(0).queries, 0u);

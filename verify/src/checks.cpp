@@ -447,11 +447,11 @@ class Checker {
                         r.to, sq(r.from)));
         continue;
       }
-      if (std::string why = silentInWorld(r); !why.empty()) {
+      if (std::string silent = silentInWorld(r); !silent.empty()) {
         live[list[k]] = false;
         add("never-fires", loc(r.where),
             fmt::format("rule `if [{}] goto {}` of state {} never fires in {}: {}", r.trigger, r.to, sq(r.from),
-                        opt_.world->path, why));
+                        opt_.world->path, silent));
         continue;
       }
       if (always == npos && alwaysTrue(r)) always = list[k];
