@@ -52,6 +52,7 @@ inline typename Ops::V atan2DegLanes(typename Ops::V y, typename Ops::V x) {
   return Ops::andnot(both_zero, Ops::mul(a, Ops::set(kRadToDeg)));
 }
 
+// The instruction sets' adapters: one row per operation atan2DegLanes uses, nothing else.
 struct Sse2 {
   using V = __m128d;
   static constexpr int kWidth = 2;
@@ -71,8 +72,8 @@ struct Sse2 {
   static V select(V mask, V a, V b) { return _mm_or_pd(_mm_and_pd(mask, a), _mm_andnot_pd(mask, b)); }
 };
 
-
-// Only math_avx2.cpp, which compiles for AVX2, defines MFORGE_ATAN2_AVX2.
+// The same operations on 4 lanes. Only math_avx2.cpp, which compiles for AVX2, defines
+// MFORGE_ATAN2_AVX2.
 #ifdef MFORGE_ATAN2_AVX2
 struct Avx2 {
   using V = __m256d;
