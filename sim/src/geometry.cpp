@@ -169,11 +169,12 @@ std::vector<Sensed> senseObstacles(const World& world, const Pose& pose, double 
   for (std::size_t i = 0; i < world.obstacles.size(); ++i) {
     const Obstacle& o = world.obstacles[i];
     double d = std::max(0.0, pointDistance(pose.position, o.center) - o.radius);
-    if (d <= range) near.push_back(Near{d, static_cast<int>(i)});
+    if (!(d > range)) near.push_back(Near{d, static_cast<int>(i)});  // the test of before (worlds are finite)
   }
   if (near.size() > max_count) {
-    std::nth_element(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(max_count), near.end(),
-                     [](const Near& a, const Near& b) { return a.distance != b.distance ? a.distance < b.distance : a.index < b.index; });
+    // nearer's order restricted to obstacles: distance, then index.
+    auto order = [](const Near& a, const Near& b) { return a.distance != b.distance ? a.distance < b.distance : a.index < b.index; };
+    std::nth_element(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(max_count), near.end(), order);
     near.resize(max_count);
   }
   std::vector<Sensed> out;
@@ -181,15 +182,13 @@ std::vector<Sensed> senseObstacles(const World& world, const Pose& pose, double 
   const LocalFrame toLocal(pose);
   for (const Near& n : near) {
     const Obstacle& o = world.obstacles[static_cast<std::size_t>(n.index)];
-    const double d = n.distance;
-    const std::size_t i = static_cast<std::size_t>(n.index);
     Sensed s;
     s.kind = Sensed::Kind::kObstacle;
-    s.index = static_cast<int>(i);
+    s.index = n.index;
     s.offset = Vec2{o.center.x - pose.position.x, o.center.y - pose.position.y};
     s.local = toLocal(s.offset);
     s.radius = o.radius;
-    s.distance = d;
+    s.distance = n.distance;
     out.push_back(s);
   }
   forEachSegment(world, [&](int wall, int seg, Vec2 a, Vec2 b) {
