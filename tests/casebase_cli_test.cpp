@@ -20,10 +20,12 @@ std::string tmp(const std::string& name) { return ::testing::TempDir() + "/caseb
 const std::string kGoto = std::string(MFORGE_SOURCE_DIR) + "/bench/missions/goto.cdl";
 
 // A 100 x 100 m field with goto.cdl's start (5, 50) and goal (95, 50) kept clear, and a GoTo run
-// across it logged with its obstacles (10 m sensor range).
+// across it logged with its obstacles (10 m sensor range); in files named after the first test that
+// asks, since ctest runs the tests as parallel processes that must not rewrite each other's files.
 struct Logged {
-  std::string field = tmp("field.ovl");
-  std::string log = tmp("run.jsonl");
+  std::string prefix = std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_";
+  std::string field = tmp(prefix + "field.ovl");
+  std::string log = tmp(prefix + "run.jsonl");
   bool ok = false;
   Logged() {
     ok = runMforge("sim field --density 0.1 --size 100x100 --seed 7 --start 5,50 --goal 95,50 -o " + field).code == 0 &&

@@ -86,9 +86,11 @@ void spitText(const std::string& path, const std::string& text) {
   out << text;
 }
 
-// The shared QLEARN mission and a world that starts the robot away from both goals.
+// The shared QLEARN mission and a world that starts the robot away from both goals, in files named
+// after the test: ctest runs the tests in parallel, and one test must not rewrite another's mission.
 struct QFiles {
-  std::string cdl = tmp("q.cdl"), ovl = tmp("q.ovl");
+  std::string prefix = std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_";
+  std::string cdl = tmp(prefix + "q.cdl"), ovl = tmp(prefix + "q.ovl");
   QFiles() {
     spitText(cdl, kQlearnMission);
     spitText(ovl, "MISSION-AREA 30 20\nCONTROL MEASURES:\nPP StartPlace 4 10 0.2\n");
