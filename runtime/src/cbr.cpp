@@ -30,10 +30,9 @@ double maxD(double a, double b) { return a > b ? a : b; }
 double wrap180(double a) { return a - std::floor((a + 180.0) / 360.0) * 360.0; }
 
 // The obstacles of one call, in structure-of-arrays form so that each stage is a tight loop over
-// plain arrays. Stack scratch (~27 KB), written before it is read: nothing is zeroed per call but the
+// plain arrays. Stack scratch (~29 KB), written before it is read: nothing is zeroed per call but the
 // [regions][count] presences.
 struct Scratch {
-  double x[kMaxObstacles], y[kMaxObstacles];  // centre in the goal's frame
   double centre[kMaxObstacles];               // |c| (the sort key)
   double radius[kMaxObstacles];               // inflated
   // atan2 arguments and results, bearings at [0, count), half-widths at [count, 2 count): the bearing of
@@ -169,8 +168,8 @@ void cbrSpatialFeatures(const CbrFeatureConfig& cfg, Vec2 goal_ego, const Obstac
     const Vec2 c(o.center.x * rot_c - o.center.y * rot_s, o.center.x * rot_s + o.center.y * rot_c);
     const double centre = norm(c);
     if (centre > goal_distance) continue;
-    w.x[count] = c.x;
-    w.y[count] = c.y;
+    w.atan_y[count] = c.y;  // the centre in the goal's frame: the bearing's atan2 arguments
+    w.atan_x[count] = c.x;
     w.centre[count] = centre;
     w.radius[count] = o.radius + cfg.inflate;
     ++count;
@@ -180,8 +179,6 @@ void cbrSpatialFeatures(const CbrFeatureConfig& cfg, Vec2 goal_ego, const Obstac
   // Both atan2 of every obstacle in one array call (SIMD lanes, bit-identical to atan2Deg one by one).
   for (int i = 0; i < count; ++i) {
     const double s = w.radius[i] / w.centre[i];
-    w.atan_y[i] = w.y[i];
-    w.atan_x[i] = w.x[i];
     w.atan_y[count + i] = s;
     w.atan_x[count + i] = std::sqrt(maxD(0.0, 1.0 - s * s));
   }
