@@ -11,7 +11,9 @@
 #include "cli.hpp"
 #include "mforge/rltrain/qtable_file.hpp"
 #include "mforge/cdlgen/frontend.hpp"
+#include "mforge/rltrain/estimate.hpp"
 #include "mforge/rltrain/mdp.hpp"
+#include "mforge/pomdp/io.hpp"
 #include "mforge/rltrain/policy_io.hpp"
 #include "mforge/rltrain/qlearn.hpp"
 #include "mforge/rltrain/solve.hpp"
@@ -31,6 +33,13 @@ constexpr int kPrintedStates = 50;
 
 struct SolveMdpArgs {
   std::string model;
+  std::vector<std::string> logs;   // --from-logs: estimate the MDP from these run logs instead
+  std::string robot;               // --robot / --learner: whose QLEARN learner (from logs)
+  int learner = 0;
+  double gamma = -1.0;             // --gamma (from logs; < 0: the logs')
+  double unvisited_reward = 0.0;   // --unvisited-reward (from logs)
+  std::string model_out;           // --model-out: the estimated MDP as a Cassandra file
+  std::string qtable_out;          // --qtable-out: the solution's Q-values as the learner's Q-table
   std::string output;
   bool json = false;
   bool underlying_mdp = false;
@@ -38,6 +47,51 @@ struct SolveMdpArgs {
   double epsilon = ValueIterationOptions{}.epsilon;
   bool jacobi = false;
 };
+
+// What the MDP was made from, for the report and the policy file's "model".
+std::string modelLabel(const SolveMdpArgs& args) {
+  if (args.logs.empty()) return args.model;
+  return args.logs.size() == 1 ? args.logs.front() : fmt::format("{} run logs", args.logs.size());
+}
+
+// --from-logs: the estimated MDP (estimate.hpp), its summary on stderr (stdout with the text report),
+// and --model-out.
+Expected<MdpEstimate> estimateFromLogs(const SolveMdpArgs& args, nlohmann::ordered_json& summary) {
+  MdpEstimateOptions o;
+  o.robot = args.robot;
+  o.learner = args.learner;
+  o.gamma = args.gamma;
+  o.unvisited_reward = args.unvisited_reward;
+  auto est = estimateMdpFromLogs(args.logs, o);
+  if (!est) return est.error();
+  const std::int64_t pairs = static_cast<std::int64_t>(est->mdp.numStates()) * est->mdp.numActions();
+  summary["logs"] = args.logs;
+  summary["robot"] = est->robot;
+  summary["learner"] = est->learner;
+  summary["records"] = est->records;
+  summary["transitions"] = est->transitions;
+  summary["state_actions"] = pairs;
+  summary["visited_state_actions"] = est->visited_pairs;
+  summary["visited_states"] = est->visited_states;
+  summary["unvisited_reward"] = args.unvisited_reward;
+  summary["start_decisions"] = est->starts;
+  if (!args.model_out.empty()) {
+    std::string text = fmt::format(
+        "# An MDP estimated by mforge rltrain --from-logs: robot '{}', QLEARN learner {}, {} transitions of {} "
+        "log(s).\n# T = transition counts / n(s,a), R = mean reward; {} of {} state-action pairs never seen "
+        "(self-loops, reward {}).\n",
+        est->robot, est->learner, est->transitions, est->logs, pairs - est->visited_pairs, pairs,
+        formatDouble(args.unvisited_reward));
+    const pomdp::Model model = mdpAsModel(est->mdp);
+    // The states' names, also when the format cannot carry them (then the file numbers the states).
+    for (int st = 0; st < est->mdp.numStates(); ++st)
+      text += fmt::format("# state {}: {}\n", st, est->mdp.states[static_cast<std::size_t>(st)]);
+    text += pomdp::writeCassandra(model);
+    if (auto w = writeArtifact(args.model_out, text, args.logs); !w) return w.error();
+    summary["model_out"] = args.model_out;
+  }
+  return est;
+}
 
 Expected<Mdp> loadMdp(const SolveMdpArgs& args) {
   pomdp::ReadNotes notes;
@@ -54,8 +108,24 @@ Expected<Mdp> loadMdp(const SolveMdpArgs& args) {
   return mdp;
 }
 
-void printReport(const SolveMdpArgs& args, const Mdp& mdp, const MdpSolution& sol, const char* algorithm) {
-  std::printf("%s on %s: %d states, %d actions, discount %s\n", sol.method.c_str(), args.model.c_str(),
+void printReport(const SolveMdpArgs& args, const Mdp& mdp, const MdpSolution& sol, const char* algorithm,
+                 const nlohmann::ordered_json& estimate) {
+  if (!estimate.empty()) {
+    std::printf("estimated from %zu run log(s): robot '%s', QLEARN learner %d, %lld transitions\n",
+                args.logs.size(), estimate["robot"].get<std::string>().c_str(), estimate["learner"].get<int>(),
+                estimate["transitions"].get<long long>());
+    std::printf("  visited      %lld of %lld state-action pairs, %lld of %d states (unvisited pairs: self-loops, "
+                "reward %s)\n",
+                estimate["visited_state_actions"].get<long long>(), estimate["state_actions"].get<long long>(),
+                estimate["visited_states"].get<long long>(), mdp.numStates(), formatDouble(args.unvisited_reward).c_str());
+    if (estimate.contains("model_out"))
+      std::printf("  wrote        %s (the estimated MDP, Cassandra format)\n",
+                  estimate["model_out"].get<std::string>().c_str());
+    if (estimate.contains("qtable_out"))
+      std::printf("  wrote        %s (Q-table of the solution below: mforge run --qtable)\n",
+                  estimate["qtable_out"].get<std::string>().c_str());
+  }
+  std::printf("%s on %s: %d states, %d actions, discount %s\n", sol.method.c_str(), modelLabel(args).c_str(),
               mdp.numStates(), mdp.numActions(), formatDouble(mdp.discount).c_str());
   std::printf("  iterations   %ld%s\n", sol.iterations,
               std::string(algorithm) == "vi" ? " sweeps" : " policy evaluations");
@@ -76,7 +146,24 @@ void printReport(const SolveMdpArgs& args, const Mdp& mdp, const MdpSolution& so
 }
 
 int runSolveMdp(const SolveMdpArgs& args, const char* algorithm) {
-  auto mdp = loadMdp(args);
+  if (args.model.empty() == args.logs.empty())
+    return fail(Error{ErrorCode::kUsage, "give either an MDP file or --from-logs LOG..., not both or neither", {}});
+  if (args.logs.empty() && (!args.robot.empty() || args.learner != 0 || args.gamma >= 0.0 ||
+                            args.unvisited_reward != 0.0 || !args.model_out.empty() || !args.qtable_out.empty()))
+    return fail(Error{ErrorCode::kUsage,
+                      "--robot, --learner, --gamma, --unvisited-reward, --model-out and --qtable-out apply to "
+                      "--from-logs only",
+                      {}});
+  nlohmann::ordered_json estimate = nlohmann::ordered_json::object();
+  Expected<MdpEstimate> est = MdpEstimate{};
+  Expected<Mdp> mdp = Error{};
+  if (args.logs.empty()) {
+    mdp = loadMdp(args);
+  } else {
+    est = estimateFromLogs(args, estimate);
+    if (!est) return fail(est.error());
+    mdp = est->mdp;
+  }
   if (!mdp) return fail(mdp.error());
   Expected<MdpSolution> sol = Error{};
   if (std::string(algorithm) == "vi") {
@@ -91,17 +178,24 @@ int runSolveMdp(const SolveMdpArgs& args, const char* algorithm) {
     sol = policyIteration(*mdp, opt);
   }
   if (!sol) return fail(sol.error());
+  if (!args.qtable_out.empty()) {
+    const std::string text = qTableFileJson({qTableOfSolution(*est, *sol)}, est->mission);
+    if (auto w = writeArtifact(args.qtable_out, text, args.logs); !w) return fail(w.error());
+    estimate["qtable_out"] = args.qtable_out;
+  }
   if (!args.output.empty()) {
-    if (auto w = writeArtifact(args.output, writePolicyJson(*mdp, *sol, algorithm, args.model), {args.model}); !w) {
-      return fail(w.error());
-    }
+    nlohmann::ordered_json doc = policyJson(*mdp, *sol, algorithm, modelLabel(args));
+    if (!estimate.empty()) doc["estimate"] = estimate;
+    const std::vector<std::string> inputs = args.logs.empty() ? std::vector<std::string>{args.model} : args.logs;
+    if (auto w = writeArtifact(args.output, doc.dump(2) + "\n", inputs); !w) return fail(w.error());
   }
   if (args.json) {
-    nlohmann::ordered_json j = policyJson(*mdp, *sol, algorithm, args.model);
+    nlohmann::ordered_json j = policyJson(*mdp, *sol, algorithm, modelLabel(args));
+    if (!estimate.empty()) j["estimate"] = estimate;
     if (!args.output.empty()) j["output"] = args.output;
     printJson(j);
   } else {
-    printReport(args, *mdp, *sol, algorithm);
+    printReport(args, *mdp, *sol, algorithm, estimate);
   }
   if (!sol->converged) {
     std::fprintf(stderr, "%s did not converge in %ld iterations (residual %s)\n", algorithm, sol->iterations,
@@ -112,7 +206,21 @@ int runSolveMdp(const SolveMdpArgs& args, const char* algorithm) {
 }
 
 void addCommonOptions(CLI::App* cmd, SolveMdpArgs& args) {
-  cmd->add_option("MODEL", args.model, "MDP file: Cassandra .POMDP format without 'observations:'")->required();
+  cmd->add_option("MODEL", args.model, "MDP file: Cassandra .POMDP format without 'observations:'");
+  cmd->add_option("--from-logs", args.logs,
+                  "Instead of MODEL: estimate the MDP of a QLEARN learner from run logs (transition counts, mean "
+                  "rewards; docs/rltrain.md)")
+      ->expected(1, -1);
+  cmd->add_option("--robot", args.robot, "From logs: the learner's robot (default: the only one with a learner)");
+  cmd->add_option("--learner", args.learner, "From logs: the robot's QLEARN coordinator, in compile order")
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  cmd->add_option("--gamma", args.gamma, "From logs: discount in [0, 1) (default: the logs' q_gamma)");
+  cmd->add_option("--unvisited-reward", args.unvisited_reward,
+                  "From logs: reward of the self-loop standing in for a state-action pair the logs never show")
+      ->capture_default_str();
+  cmd->add_option("--model-out", args.model_out, "From logs: write the estimated MDP (Cassandra format)");
+  cmd->add_option("--qtable-out", args.qtable_out,
+                  "From logs: write the solution's Q-values as the learner's Q-table (mforge run --qtable loads it)");
   cmd->add_option("-o,--output", args.output, "Write the policy and values as JSON (docs/formats/mdp-policy.md)");
   cmd->add_flag("--json", args.json, "Print the policy document as one JSON object");
   cmd->add_flag("--underlying-mdp", args.underlying_mdp,

@@ -112,6 +112,8 @@ Expected<void> readLog(QReplay& replay, const std::string& path, const QOfflineO
     for (const sim::RunLogStep::QDecision& d : step.q) {
       ++replay.decisions;
       Pending& p = pending[robot][static_cast<std::size_t>(d.learner)];
+      if (!p.valid)
+        replay.starts.emplace_back(ids[robot][static_cast<std::size_t>(d.learner)], static_cast<std::uint32_t>(d.state));
       if (d.update) {
         if (!p.valid) {
           return badInput(SourceLocation{path, static_cast<int>(std::min<std::int64_t>(reader->line(), 1 << 30)), 1},

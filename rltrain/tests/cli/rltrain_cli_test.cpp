@@ -1,6 +1,7 @@
 // `mforge rltrain vi|pi` as a user runs it: text, --json and -o output, exit codes, errors.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -181,6 +182,131 @@ TEST(RltrainCliQ, BadLogsExitThreeWithLineAndColumn) {
   EXPECT_EQ(runMforge("rltrain q --online --mission " + f.cdl + " -o " + out).code, 2);
   EXPECT_EQ(runMforge("rltrain q " + log + " --alpha 0 -o " + out).code, 2);
   EXPECT_FALSE(std::ifstream(out).good());
+  std::remove(log.c_str());
+}
+
+// ---- rltrain vi|pi --from-logs ----
+
+TEST(RltrainCliFromLogs, ViAndPiAgreeAndTheWrittenModelSolvesTheSame) {
+  QFiles f;
+  std::string logs;
+  for (int seed = 1; seed <= 3; ++seed) {
+    const std::string log = tmp(f.prefix + std::to_string(seed) + ".jsonl");
+    ASSERT_EQ(runMforge(f.run("--max-steps 400 --seed " + std::to_string(seed) + " --log " + log)).code, 0);
+    logs += " " + log;
+  }
+  const std::string model = tmp(f.prefix + "est.mdp"), policy = tmp(f.prefix + "policy.json");
+  CommandResult vi = runMforge("rltrain vi --from-logs" + logs + " --model-out " + model + " -o " + policy + " --json");
+  CommandResult pi = runMforge("rltrain pi --from-logs" + logs + " --json");
+  ASSERT_EQ(vi.code, 0) << vi.out;
+  ASSERT_EQ(pi.code, 0) << pi.out;
+  auto a = nlohmann::json::parse(vi.out), b = nlohmann::json::parse(pi.out);
+  const auto& est = a["estimate"];
+  EXPECT_EQ(est["robot"], "qRobot");
+  EXPECT_EQ(est["logs"].size(), 3u);
+  EXPECT_EQ(est["start_decisions"], 3);
+  EXPECT_GT(est["transitions"].get<int>(), 10);
+  EXPECT_GT(est["visited_state_actions"].get<int>(), 0);
+  EXPECT_LE(est["visited_state_actions"].get<int>(), est["state_actions"].get<int>());
+  nlohmann::json without_file = est;
+  without_file.erase("model_out");
+  EXPECT_EQ(without_file, b["estimate"]);
+  // The state names: the running assemblage (the society's two GoTo, told apart by index) and the
+  // triggers that hold (two AtGoal).
+  EXPECT_EQ(a["policy"][0]["state"], "GoTo_0");
+  EXPECT_EQ(a["policy"][3]["state"], "GoTo_1-AtGoal_0");
+  ASSERT_EQ(a["policy"].size(), b["policy"].size());
+  ASSERT_GT(a["policy"].size(), 0u);
+  for (std::size_t s = 0; s < a["policy"].size(); ++s) {
+    EXPECT_EQ(a["policy"][s]["action"], b["policy"][s]["action"]) << s;
+    EXPECT_NEAR(a["policy"][s]["value"].get<double>(), b["policy"][s]["value"].get<double>(), 1e-6) << s;
+  }
+  // The written model is the same MDP: solving the file gives the same values and actions.
+  CommandResult file = runMforge("rltrain vi " + model + " --json");
+  ASSERT_EQ(file.code, 0) << file.out;
+  auto c = nlohmann::json::parse(file.out);
+  ASSERT_EQ(c["policy"].size(), a["policy"].size());
+  for (std::size_t s = 0; s < a["policy"].size(); ++s) {
+    EXPECT_EQ(c["policy"][s]["state"], a["policy"][s]["state"]) << s;
+    EXPECT_EQ(c["policy"][s]["action"], a["policy"][s]["action"]) << s;
+    EXPECT_NEAR(c["policy"][s]["value"].get<double>(), a["policy"][s]["value"].get<double>(), 1e-9) << s;
+  }
+  EXPECT_EQ(c["discount"], a["discount"]);
+  // Deterministic, and the text form says what it read and wrote.
+  const std::string first = readText(policy);
+  ASSERT_FALSE(first.empty());
+  CommandResult again = runMforge("rltrain vi --from-logs" + logs + " --model-out " + model + " -o " + policy);
+  ASSERT_EQ(again.code, 0);
+  EXPECT_EQ(readText(policy), first);
+  EXPECT_NE(again.out.find("estimated from 3 run log(s): robot 'qRobot', QLEARN learner 0"), std::string::npos)
+      << again.out;
+  EXPECT_EQ(nlohmann::json::parse(first)["estimate"], est);
+  // --qtable-out: the solution's Q-values as the learner's table; its greedy actions are the policy's
+  // (where no two actions tie), and mforge run continues from it.
+  const std::string qtable = tmp(f.prefix + "q.json");
+  CommandResult qt = runMforge("rltrain pi --from-logs" + logs + " --qtable-out " + qtable + " --json");
+  ASSERT_EQ(qt.code, 0) << qt.out;
+  auto qj = nlohmann::json::parse(qt.out);
+  EXPECT_EQ(qj["estimate"]["qtable_out"], qtable);
+  auto table = nlohmann::json::parse(readText(qtable))["tables"][0];
+  EXPECT_EQ(table["robot"], "qRobot");
+  EXPECT_EQ(table["gamma"], qj["discount"]);
+  ASSERT_EQ(table["q"].size(), qj["policy"].size());
+  int checked = 0;
+  for (std::size_t st = 0; st < table["q"].size(); ++st) {
+    const auto& row = table["q"][st];
+    std::size_t best = 0;
+    double gap = 1e300;
+    for (std::size_t k = 1; k < row.size(); ++k)
+      if (row[k].get<double>() > row[best].get<double>()) best = k;
+    for (std::size_t k = 0; k < row.size(); ++k)
+      if (k != best) gap = std::min(gap, row[best].get<double>() - row[k].get<double>());
+    if (gap < 1e-6) continue;
+    ++checked;
+    EXPECT_EQ(qj["policy"][st]["action_index"].get<std::size_t>(), best) << st;
+    EXPECT_NEAR(std::max(row[0].get<double>(), row[1].get<double>()), qj["policy"][st]["value"].get<double>(), 1e-9);
+  }
+  EXPECT_GT(checked, 0);
+  CommandResult run = runMforge(f.run("--max-steps 50 --seed 9 --qtable " + qtable), true);
+  ASSERT_EQ(run.code, 0) << run.out;
+  EXPECT_EQ(nlohmann::json::parse(readText(qtable))["tables"][0]["runs"], table["runs"].get<int>() + 1);
+  std::remove(qtable.c_str());
+  // --gamma overrides the logs' discount.
+  CommandResult g = runMforge("rltrain pi --from-logs" + logs + " --gamma 0.5 --json");
+  ASSERT_EQ(g.code, 0) << g.out;
+  EXPECT_EQ(nlohmann::json::parse(g.out)["discount"].get<double>(), 0.5);
+  std::remove(model.c_str());
+  std::remove(policy.c_str());
+}
+
+TEST(RltrainCliFromLogs, BadInputAndUsage) {
+  QFiles f;
+  const std::string log = tmp(f.prefix + "l.jsonl");
+  ASSERT_EQ(runMforge(f.run("--max-steps 30 --log " + log)).code, 0);
+  // No such learner / robot: exit 3, naming what the logs hold.
+  CommandResult r = runMforge("rltrain vi --from-logs " + log + " --learner 1", true);
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.out.find(log + ":1:1: error: no QLEARN learner 1"), std::string::npos) << r.out;
+  r = runMforge("rltrain vi --from-logs " + log + " --robot Nobody", true);
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.out.find("'qRobot' learner 0"), std::string::npos) << r.out;
+  // A log without QLEARN: the reader's error.
+  std::string noq = readText(log);
+  const std::size_t at = noq.find(",\"qlearners\":");
+  ASSERT_NE(at, std::string::npos);
+  noq.erase(at, noq.find("]}]}", at) + 1 - at);
+  spitText(log, noq);
+  r = runMforge("rltrain pi --from-logs " + log, true);
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.out.find(log + ":1:1: error: the log's header lists no QLEARN coordinator"), std::string::npos) << r.out;
+  // Usage: both or neither of MODEL and --from-logs, log options on a model file, a discount of 1.
+  EXPECT_EQ(runMforge("rltrain vi " + kData + "chain.mdp --from-logs " + log).code, 2);
+  EXPECT_EQ(runMforge("rltrain vi").code, 2);
+  EXPECT_EQ(runMforge("rltrain vi " + kData + "chain.mdp --robot qRobot").code, 2);
+  EXPECT_EQ(runMforge("rltrain vi " + kData + "chain.mdp --model-out " + tmp(f.prefix + "x.mdp")).code, 2);
+  EXPECT_EQ(runMforge("rltrain pi " + kData + "chain.mdp --qtable-out " + tmp(f.prefix + "x.json")).code, 2);
+  ASSERT_EQ(runMforge(f.run("--max-steps 30 --log " + log)).code, 0);
+  EXPECT_EQ(runMforge("rltrain vi --from-logs " + log + " --gamma 1").code, 2);
   std::remove(log.c_str());
 }
 

@@ -14,6 +14,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "mforge/runtime/mission.hpp"
@@ -64,6 +65,8 @@ struct QReplay {
   std::vector<sim::QTable> tables;          // sized and named, q empty
   std::vector<double> log_gamma;            // per table: the discount of the last log that had it
   std::vector<QTransition> transitions;
+  // Per log and learner, the state of its first decision: {table, state} (the runs' start states).
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> starts;
 };
 Expected<QReplay> readQReplay(const std::vector<std::string>& logs, const QOfflineOptions& options);
 
