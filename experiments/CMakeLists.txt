@@ -41,7 +41,7 @@ mforge_add_library(experiments
     ${MFORGE_INTERCEPT_CPPS}
     ${MFORGE_ROOM_CLEARING_CPP}
   PUBLIC_DEPS mforge::support mforge::pomdp mforge::sim mforge::casebase
-  PRIVATE_DEPS mforge::cdlgen fmt::fmt NLopt::nlopt)
+  PRIVATE_DEPS mforge::cdlgen mforge::rltrain fmt::fmt NLopt::nlopt)
 
 file(GLOB MFORGE_EXPERIMENTS_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tests/*_test.cpp)
 mforge_add_test(experiments_tests SOURCES ${MFORGE_EXPERIMENTS_TESTS} DEPS mforge::experiments mforge::cdlgen)

@@ -84,7 +84,7 @@ TEST(ExperimentCli, QlearnSmallRunHasTheHeadlineFractions) {
   auto r = runMforge(args + " --json");
   ASSERT_EQ(r.code, 0) << r.out;
   auto j = nlohmann::json::parse(r.out);
-  for (const char* k : {"learned_success", "handmade_success", "initial_success"}) {
+  for (const char* k : {"learned_success", "handmade_success", "initial_success", "model_based_success"}) {
     ASSERT_TRUE(j[k].is_number()) << k;
     EXPECT_GE(j[k].get<double>(), 0.0) << k;
     EXPECT_LE(j[k].get<double>(), 1.0) << k;

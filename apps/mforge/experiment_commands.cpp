@@ -255,6 +255,7 @@ int runQlearnCommand(const QlearnArgs& a) {
     j["learned_success"] = result->learned_success;
     j["handmade_success"] = result->handmade_success;
     j["initial_success"] = result->initial_success;
+    j["model_based_success"] = result->model_success;  // NaN (no transitions) prints as null
     j["episodes"] = a.episodes;
     j["eval_runs"] = a.eval_runs;
     nlohmann::ordered_json curve = nlohmann::ordered_json::array();
@@ -270,8 +271,8 @@ int runQlearnCommand(const QlearnArgs& a) {
     printJson(j);
   } else {
     std::printf("%s", toMarkdown(qlearnTable(*result, config)).c_str());
-    std::printf("learned success %s, hand-written FSA %s\n", formatCell(result->learned_success, 3).c_str(),
-                formatCell(result->handmade_success, 3).c_str());
+    std::printf("learned success %s, model-based %s, hand-written FSA %s\n", formatCell(result->learned_success, 3).c_str(),
+                formatCell(result->model_success, 3).c_str(), formatCell(result->handmade_success, 3).c_str());
     printWritten(*written);
   }
   return kExitOk;

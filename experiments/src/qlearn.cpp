@@ -8,6 +8,9 @@
 
 #include "mforge/cdlgen/frontend.hpp"
 #include "mforge/experiments/svg_plot.hpp"
+#include "mforge/rltrain/estimate.hpp"
+#include "mforge/rltrain/qlearn.hpp"
+#include "mforge/rltrain/solve.hpp"
 #include "mforge/runtime/program.hpp"
 #include "mforge/support/format.hpp"
 #include "mforge/support/parallel.hpp"
@@ -54,16 +57,39 @@ struct EpisodeOutcome {
   std::vector<sim::QTable> tables;  // the learner's table after the episode
 };
 
-// Runs `mission` on episode `ep`; `tables` (may be empty) are the learner's tables to start from.
+// Collects one run's transitions of the robot's first learner into `replay` (table 0), as
+// `rltrain q` reads them from a log.
+class TransitionTap : public sim::RunLogTap {
+ public:
+  explicit TransitionTap(rltrain::QReplay& replay) : replay_(replay) {}
+  void step(const sim::RunLogStep& s) override {
+    ++replay_.records;
+    for (const sim::RunLogStep::QDecision& d : s.q) {
+      if (s.robot != 0 || d.learner != 0) continue;
+      ++replay_.decisions;
+      const rltrain::QDecisionChain::Step st = chain_.push(d, 0);
+      if (st.start) replay_.starts.emplace_back(0, static_cast<std::uint32_t>(d.state));
+      if (st.transition) replay_.transitions.push_back(st.t);
+    }
+  }
+
+ private:
+  rltrain::QReplay& replay_;
+  rltrain::QDecisionChain chain_;
+};
+
+// Runs `mission` on episode `ep`; `tables` (may be empty) are the learner's tables to start from;
+// `log` (may be null) sees the run's records.
 Expected<EpisodeOutcome> runEpisode(const runtime::Mission& mission, const sim::World& base, const QlearnEpisode& ep,
-                                    const QlearnConfig& config, const std::vector<sim::QTable>& tables) {
+                                    const QlearnConfig& config, const std::vector<sim::QTable>& tables,
+                                    sim::RunLogWriter* log = nullptr) {
   sim::RunOptions ro;
   ro.seed = ep.seed;
   ro.max_steps = config.max_steps;
   ro.q_gamma = config.gamma;
   ro.start = ep.start;
   ro.qtables_in = tables;
-  auto run = sim::runMission(mission, qlearnEpisodeWorld(base, ep), ro);
+  auto run = sim::runMission(mission, qlearnEpisodeWorld(base, ep), ro, log);
   if (!run) return run.error();
   EpisodeOutcome out;
   out.caught = run->completed;  // the only terminal state of both missions is Caught
@@ -236,10 +262,18 @@ Expected<QlearnResult> runQlearn(const QlearnConfig& config) {
   };
 
   if (auto p = point(0, 0); !p) return p.error();
+  // The training episodes' transitions, for the model-based table.
+  rltrain::QReplay replay;
+  replay.tables = {tables[0]};
+  replay.tables[0].q.clear();
+  replay.log_gamma = {config.gamma};
   int since = 0;
   for (int e = 0; e < config.episodes; ++e) {
+    TransitionTap tap(replay);
+    sim::RunLogWriter log(tap);
+    ++replay.logs;
     auto out = runEpisode(missions->qlearn, missions->world, qlearnEpisode(config.seed + static_cast<std::uint64_t>(e), config),
-                          config, tables);
+                          config, tables, &log);
     if (!out) return out.error();
     result.train_caught.push_back(out->caught ? 1 : 0);
     tables = std::move(out->tables);
@@ -252,6 +286,27 @@ Expected<QlearnResult> runQlearn(const QlearnConfig& config) {
   result.final_table = tables[0];
   result.initial_success = result.curve.front().success;
   result.learned_success = result.curve.back().success;
+
+  // Model-based: the training episodes' MDP, solved, its Q-values evaluated like the learned table.
+  if (!replay.transitions.empty() && config.gamma < 1.0) {  // value iteration needs a discount below 1
+    auto est = rltrain::estimateMdp(replay, {}, SourceLocation{"qlearn training episodes", 0, 0});
+    if (!est) return est.error();
+    auto sol = rltrain::policyIteration(est->mdp);
+    if (!sol) return sol.error();
+    result.model_table = rltrain::qTableOfSolution(*est, *sol);
+    result.model_transitions = est->transitions;
+    result.model_visited_pairs = est->visited_pairs;
+    result.model_state_actions = static_cast<std::int64_t>(est->mdp.numStates()) * est->mdp.numActions();
+    auto ev = evaluate(missions->qlearn, missions->world, config, {result.model_table});
+    if (!ev) return ev.error();
+    result.model_success = ev->first.success;
+    result.model_mean_steps = ev->first.mean_steps;
+    if (config.progress)
+      config.progress(fmt::format("qlearn: model-based (PI on the MDP of {} transitions): greedy success {}",
+                                  result.model_transitions, formatCell(result.model_success, 3)));
+  } else {
+    result.model_success = result.model_mean_steps = nan();
+  }
   return result;
 }
 
@@ -316,6 +371,12 @@ std::string qlearnSvg(const QlearnResult& result, const QlearnConfig& config) {
   fsa.x = {0.0, std::max(1.0, last)};
   fsa.y = {result.handmade_success, result.handmade_success};
   plot.series = {learned, trained, fsa};
+  if (std::isfinite(result.model_success)) {
+    LineSeries model{fmt::format("model-based, {} episodes", config.episodes), {}, {}, true, {}, {}, true};
+    model.x = {0.0, std::max(1.0, last)};
+    model.y = {result.model_success, result.model_success};
+    plot.series.push_back(model);
+  }
   return renderLinePlot(plot);
 }
 
@@ -341,6 +402,13 @@ std::string qlearnMarkdown(const QlearnResult& result, const QlearnConfig& confi
   s += fmt::format("\nLearned (greedy, after {} episodes): **{}**; untrained table: **{}**; hand-written FSA: **{}**.\n\n",
                    config.episodes, formatCell(result.learned_success, 3), formatCell(result.initial_success, 3),
                    formatCell(result.handmade_success, 3));
+  s += fmt::format(
+      "Model-based, from the same {} training episodes: the MDP estimated from their {} transitions ({} of {} "
+      "state-action pairs seen; T = counts, R = mean rewards, unseen pairs reward-0 self-loops; `mforge rltrain pi "
+      "--from-logs`), solved by policy iteration, its Q-values evaluated greedily and frozen on the same evaluation "
+      "episodes: **{}** (mean cycles of the caught ones {}).\n\n",
+      config.episodes, result.model_transitions, result.model_visited_pairs, result.model_state_actions,
+      formatCell(result.model_success, 3), formatCell(result.model_mean_steps, 1));
   s += "Greedy choice per state (running assemblage × triggers), before and after training; `trained_q` lists the "
        "trained Q values in society order (Wait, Intercept, Pursue, Hide):\n\n";
   s += toMarkdown(qlearnPolicyTable(result));

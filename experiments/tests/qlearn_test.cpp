@@ -66,6 +66,27 @@ TEST(QlearnExperiment, CurveShapeRatesAndLearnedTable) {
   for (double v : r->final_table.q) EXPECT_TRUE(std::isfinite(v));
   EXPECT_EQ(qlearnTable(*r, c).rows.size(), r->curve.size());
   EXPECT_EQ(qlearnPolicyTable(*r).rows.size(), 16u);  // 4 running assemblages x 4 trigger patterns
+  // The model-based table: estimated from the training episodes' transitions (one fewer than the
+  // decisions of each episode), solved, and evaluated on the same episodes.
+  EXPECT_GT(r->model_transitions, 30);
+  EXPECT_GT(r->model_visited_pairs, 0);
+  EXPECT_LE(r->model_visited_pairs, r->model_state_actions);
+  EXPECT_EQ(r->model_state_actions, static_cast<std::int64_t>(r->final_table.states) * r->final_table.actions);
+  EXPECT_GE(r->model_success, 0.0);
+  EXPECT_LE(r->model_success, 1.0);
+  ASSERT_EQ(r->model_table.q.size(), r->final_table.q.size());
+  EXPECT_NE(r->model_table.q, r->initial_table.q);
+  for (double v : r->model_table.q) EXPECT_TRUE(std::isfinite(v));
+}
+
+TEST(QlearnExperiment, NoModelBasedTableWithADiscountOfOne) {
+  // A discount of 1 cannot be solved: no model-based result, and the rest of the experiment runs.
+  QlearnConfig c = smallConfig();
+  c.gamma = 1.0;
+  auto r = runQlearn(c);
+  ASSERT_TRUE(r) << r.error().str();
+  EXPECT_TRUE(std::isnan(r->model_success));
+  EXPECT_TRUE(r->model_table.q.empty());
 }
 
 TEST(QlearnExperiment, FsaIsIndependentOfTraining) {

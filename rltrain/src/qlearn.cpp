@@ -28,13 +28,6 @@ Expected<void> checkOptions(const QOfflineOptions& o) {
   return {};
 }
 
-// The last decision of one learner in the current scope of the log being read.
-struct Pending {
-  bool valid = false;
-  std::uint32_t s = 0, a = 0;
-  double r = 0.0;
-};
-
 // The table of (robot name, learner) in `replay`, created from the header on first sight; a learner
 // seen in an earlier log must have the same shape.
 Expected<std::uint32_t> tableFor(QReplay& replay, const std::string& path, const std::string& robot, int learner,
@@ -75,9 +68,9 @@ Expected<void> readLog(QReplay& replay, const std::string& path, const QOfflineO
   const sim::RunLogHeader& h = reader->header();
   if (replay.logs == 0) replay.mission = h.mission;
   ++replay.logs;
-  // ids[robot][learner] = table index; pending[same] = the learner's last decision.
+  // ids[robot][learner] = table index; chains[same] = the learner's decisions so far.
   std::vector<std::vector<std::uint32_t>> ids(h.robots.size());
-  std::vector<std::vector<Pending>> pending(h.robots.size());
+  std::vector<std::vector<QDecisionChain>> chains(h.robots.size());
   bool any = false;
   for (std::size_t r = 0; r < h.robots.size(); ++r) {
     const auto& robot = h.robots[r];
@@ -95,7 +88,7 @@ Expected<void> readLog(QReplay& replay, const std::string& path, const QOfflineO
       replay.log_gamma[*id] = info.gamma;
       any = true;
     }
-    pending[r].resize(robot.qlearners.size());
+    chains[r].resize(robot.qlearners.size());
   }
   if (!any) {
     return badInput(SourceLocation{path, 1, 1},
@@ -111,30 +104,27 @@ Expected<void> readLog(QReplay& replay, const std::string& path, const QOfflineO
     const auto robot = static_cast<std::size_t>(step.robot);
     for (const sim::RunLogStep::QDecision& d : step.q) {
       ++replay.decisions;
-      Pending& p = pending[robot][static_cast<std::size_t>(d.learner)];
-      if (!p.valid)
-        replay.starts.emplace_back(ids[robot][static_cast<std::size_t>(d.learner)], static_cast<std::uint32_t>(d.state));
-      if (d.update) {
-        if (!p.valid) {
-          return badInput(SourceLocation{path, static_cast<int>(std::min<std::int64_t>(reader->line(), 1 << 30)), 1},
-                          fmt::format("robot {} learner {}: a decision with \"update\": true but no earlier decision "
-                                      "in this log to update",
-                                      step.robot, d.learner));
-        }
-        if (replay.transitions.size() >= o.max_transitions) {
-          return badInput(SourceLocation{path, static_cast<int>(std::min<std::int64_t>(reader->line(), 1 << 30)), 1},
-                          fmt::format("more than {} transitions in the logs (the replay buffer's limit, {} MiB)",
-                                      o.max_transitions, o.max_transitions * sizeof(QTransition) >> 20));
-        }
-        // Grow by doubling, but never past the cap (push_back alone could reserve twice the cap).
-        if (replay.transitions.size() == replay.transitions.capacity()) {
-          const std::size_t grown = std::max<std::size_t>(4096, 2 * replay.transitions.size());
-          replay.transitions.reserve(std::min(o.max_transitions, grown));
-        }
-        replay.transitions.push_back(QTransition{ids[robot][static_cast<std::size_t>(d.learner)], p.s, p.a,
-                                                 static_cast<std::uint32_t>(d.state), p.r});
+      const std::uint32_t id = ids[robot][static_cast<std::size_t>(d.learner)];
+      const QDecisionChain::Step st = chains[robot][static_cast<std::size_t>(d.learner)].push(d, id);
+      if (st.start) replay.starts.emplace_back(id, static_cast<std::uint32_t>(d.state));
+      if (st.orphan_update) {
+        return badInput(SourceLocation{path, static_cast<int>(std::min<std::int64_t>(reader->line(), 1 << 30)), 1},
+                        fmt::format("robot {} learner {}: a decision with \"update\": true but no earlier decision "
+                                    "in this log to update",
+                                    step.robot, d.learner));
       }
-      p = Pending{true, static_cast<std::uint32_t>(d.state), static_cast<std::uint32_t>(d.action), d.reward};
+      if (!st.transition) continue;
+      if (replay.transitions.size() >= o.max_transitions) {
+        return badInput(SourceLocation{path, static_cast<int>(std::min<std::int64_t>(reader->line(), 1 << 30)), 1},
+                        fmt::format("more than {} transitions in the logs (the replay buffer's limit, {} MiB)",
+                                    o.max_transitions, o.max_transitions * sizeof(QTransition) >> 20));
+      }
+      // Grow by doubling, but never past the cap (push_back alone could reserve twice the cap).
+      if (replay.transitions.size() == replay.transitions.capacity()) {
+        const std::size_t grown = std::max<std::size_t>(4096, 2 * replay.transitions.size());
+        replay.transitions.reserve(std::min(o.max_transitions, grown));
+      }
+      replay.transitions.push_back(st.t);
     }
   }
   return {};

@@ -68,6 +68,13 @@ struct QlearnResult {
   double handmade_mean_steps = 0;
   std::vector<char> handmade_caught;
   sim::QTable initial_table, final_table;
+  // Model-based: the MDP estimated from the training episodes' transitions (rltrain/estimate.hpp:
+  // counts, mean rewards, unvisited pairs as reward-0 self-loops), solved by policy iteration, its
+  // Q-values as the table, evaluated greedily and frozen on the same evaluation episodes.
+  double model_success = 0;
+  double model_mean_steps = 0;
+  std::int64_t model_transitions = 0, model_visited_pairs = 0, model_state_actions = 0;
+  sim::QTable model_table;
 };
 
 // The episode of seed `seed`, and the world it runs in (the target's route shifted to its phase).

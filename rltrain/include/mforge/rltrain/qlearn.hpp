@@ -19,6 +19,7 @@
 
 #include "mforge/runtime/mission.hpp"
 #include "mforge/sim/run.hpp"
+#include "mforge/sim/run_log.hpp"
 #include "mforge/sim/world.hpp"
 #include "mforge/support/error.hpp"
 
@@ -29,6 +30,43 @@ struct QTransition {
   std::uint32_t table = 0;
   std::uint32_t s = 0, a = 0, s2 = 0;
   double r = 0.0;
+};
+
+// One learner's decisions within one log (or one run), in order, paired into the transitions the
+// runtime learned from: a decision with "update" completes the learner's previous decision, whose
+// state, action and reward it joins with its own state. `rltrain q`'s reader and experiments that
+// collect transitions from runs in process both use it.
+class QDecisionChain {
+ public:
+  struct Step {
+    bool start = false;          // the chain's first decision: a run's start state
+    bool transition = false;     // `t` below is a transition
+    bool orphan_update = false;  // "update" with no earlier decision (a malformed log)
+    QTransition t;
+  };
+  // Feeds the next decision of the learner of table `table`.
+  Step push(const sim::RunLogStep::QDecision& d, std::uint32_t table) {
+    Step out;
+    out.start = !valid_;
+    if (d.update) {
+      if (valid_) {
+        out.transition = true;
+        out.t = QTransition{table, s_, a_, static_cast<std::uint32_t>(d.state), r_};
+      } else {
+        out.orphan_update = true;
+      }
+    }
+    valid_ = true;
+    s_ = static_cast<std::uint32_t>(d.state);
+    a_ = static_cast<std::uint32_t>(d.action);
+    r_ = d.reward;
+    return out;
+  }
+
+ private:
+  bool valid_ = false;
+  std::uint32_t s_ = 0, a_ = 0;
+  double r_ = 0.0;
 };
 
 struct QOfflineOptions {
