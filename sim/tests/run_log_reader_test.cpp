@@ -3,6 +3,10 @@
 // line:col, and a large log is streamed with bounded memory (peak RSS, not time).
 #include <gtest/gtest.h>
 
+#include <bit>
+#include <charconv>
+#include <regex>
+
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -1147,6 +1151,95 @@ TEST(RunLogReaderFastPath, MutatedLinesGiveTheGeneralPathsValuesOrError) {
     accepted += fast.error.empty();
   }
   EXPECT_GT(accepted, 0);  // some mutations (a digit for a digit) keep the log valid
+}
+
+TEST(RunLogReaderObstacles, NumbersOfEveryShapeReadToTheCorrectlyRoundedDouble) {
+  // Both reading paths convert the obstacle arrays' numbers with the reader's own decimal conversion
+  // (plainDecimal; the general path falls back to from_chars only for other shapes), so comparing the
+  // paths cannot check it. Here an independent oracle does: numbers of every length, written into a
+  // step line, must read to std::from_chars' double bit for bit. Of the shapes JSON refuses, those
+  // from_chars refuses too must be refused; the reader is lenient with the others ("01", "1.": its
+  // general path converts a token with from_chars), and the two paths must then agree.
+  const std::string base_path = tempPath("obstacle_shapes_base.jsonl");
+  writeRandomLog(base_path, 1, true, 5);
+  std::ifstream in(base_path, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t line = text.find('\n') + 1, at = text.find(",\"obstacles\":[", line);
+  ASSERT_NE(at, std::string::npos);
+  const std::size_t close = text.find("]]}", at);
+  ASSERT_NE(close, std::string::npos);
+  std::mt19937_64 rng(31);
+  auto digits = [&](int n, bool lead_nonzero) {
+    std::string d;
+    for (int i = 0; i < n; ++i) d += static_cast<char>('0' + (i == 0 && lead_nonzero ? 1 + rng() % 9 : rng() % 10));
+    return d;
+  };
+  std::vector<std::string> numbers;
+  for (int int_digits = 1; int_digits <= 9; ++int_digits)
+    for (int decimals = 0; decimals <= 9; ++decimals)
+      for (int sign = 0; sign < 2; ++sign)
+        for (int rep = 0; rep < 3; ++rep) {
+          std::string n = sign ? "-" : "";
+          n += digits(int_digits, int_digits > 1);
+          if (decimals > 0) {
+            n += '.';
+            n += digits(decimals, false);
+          }
+          numbers.push_back(n);
+        }
+  for (const char* odd : {"0", "-0", "0.0", "-0.0001", "0.5", "9999999.9999999", "-1234567.7654321", "12345678.5",
+                          "1.12345678", "1e3", "2.5E-2", "00.5", "01", "1.", ".5", "-", "-.5", "1.2.3", "+1"})
+    numbers.push_back(odd);
+  const std::regex json_number("-?(0|[1-9][0-9]*)(\\.[0-9]+)?([eE][-+]?[0-9]+)?");
+  const std::string path = tempPath("obstacle_shapes.jsonl");
+  int valid = 0, refused = 0;
+  for (const std::string& n : numbers) {
+    SCOPED_TRACE(n);
+    double expected = 0.0;
+    const bool is_number = std::regex_match(n, json_number);
+    const auto conv = std::from_chars(n.data(), n.data() + n.size(), expected);
+    const bool converts = conv.ec == std::errc() && conv.ptr == n.data() + n.size();
+    if (is_number) {
+      ASSERT_TRUE(converts);
+    }
+    // The number as x, y and r of obstacles in the middle of an array, then in its last obstacle
+    // (where the line ends a few bytes later).
+    for (int place = 0; place < 2; ++place) {
+      std::string t = text.substr(0, at);
+      t += ",\"obstacles\":[[1.5,2.25,0.5],[";
+      for (const std::string& part : {n, std::string(",-3.5,"), n, std::string("],["), n, std::string(","), n})
+        t += part;
+      t += ",1]";
+      if (place == 0) t += ",[4,5.125,6.0625],[-7.5,8,9.75]";
+      t += ']';
+      t += text.substr(close + 2);
+      std::ofstream(path, std::ios::binary) << t;
+      if (!is_number && converts) {
+        expectSameSteps(readAll(path, true), readAll(path, false));
+        continue;
+      }
+      for (bool fast : {true, false}) {
+        const ReadOutcome got = readAll(path, fast);
+        if (!is_number) {
+          EXPECT_NE(got.error, "") << "fast " << fast;
+          ++refused;
+          continue;
+        }
+        ASSERT_EQ(got.error, "") << "fast " << fast;
+        ASSERT_FALSE(got.steps.empty());  // the first step line is the one rewritten
+        const auto& obs = got.steps[0].obstacles;
+        ASSERT_EQ(obs.size(), place == 0 ? 5u : 3u);
+        for (double v : {obs[1].first.x, obs[1].second, obs[2].first.x, obs[2].first.y}) {
+          EXPECT_EQ(std::bit_cast<std::uint64_t>(v), std::bit_cast<std::uint64_t>(expected)) << v << " fast " << fast;
+        }
+        EXPECT_EQ(obs[0].first.y, 2.25);
+        EXPECT_EQ(obs[1].first.y, -3.5);
+        ++valid;
+      }
+    }
+  }
+  EXPECT_GT(valid, 2000);
+  EXPECT_EQ(refused, 12);  // "-", "1.2.3" and "+1", in both places and by both paths
 }
 
 }  // namespace
