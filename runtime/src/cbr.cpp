@@ -43,6 +43,10 @@ struct Scratch {
   // Sorted copies for the region stage.
   double s_dist[kMaxObstacles], s_radius[kMaxObstacles], s_angle[kMaxObstacles], s_half[kMaxObstacles];
   double presence[kCbrMaxRegions][kMaxObstacles];  // per region; only [regions][count] is written
+  // Cluster windows in sorted order (clusterWindows), and one region's present obstacles at a time:
+  // their indices in sorted order, and per index the count of present obstacles before it.
+  int window_lo[kMaxObstacles], window_hi[kMaxObstacles];
+  int present[kMaxObstacles], rank[kMaxObstacles + 1];
 };
 
 // a - floor((a + 180) / 360) * 360 (wrap180) without the division for the offsets the region stage
@@ -70,30 +74,46 @@ double arcOverlap(double off, double half, double region_half) {
   return total;
 }
 
-// The densest cluster of region j (see cbrSpatialFeatures) over the sorted obstacles' presences.
-void densestCluster(const Scratch& w, int j, int count, double dense_enough, double& best, double& best_dist) {
+// The cluster around obstacle i (see cbrSpatialFeatures) is the present obstacles whose distance lies
+// within its radius of its own, scanning outward from i in sorted order until one, present or not,
+// falls outside. Where that scan stops does not depend on the region: [window_lo[i], window_hi[i]]
+// are the sorted indices it reaches, found once for every region.
+void clusterWindows(Scratch& w, int count) {
+  for (int i = 0; i < count; ++i) {
+    const double lo = w.s_dist[i] - w.s_radius[i], hi = w.s_dist[i] + w.s_radius[i];
+    int a = i, b = i;
+    while (a > 0 && w.s_dist[a - 1] >= lo) --a;
+    while (b + 1 < count && w.s_dist[b + 1] <= hi) ++b;
+    w.window_lo[i] = a;
+    w.window_hi[i] = b;
+  }
+}
+
+// The densest cluster of region j over the sorted obstacles' presences. The scans visit only the
+// region's present obstacles (absent ones would add exactly 0 and count for nothing), through the
+// list of them in sorted order: a window's present members are one run of the list, from the rank of
+// its first index to the rank past its last. The sums add the same presences in the same order as a
+// scan of every obstacle would (from i - 1 down, then from i + 1 up), so the result is the same bits.
+void densestCluster(Scratch& w, int j, int count, double dense_enough, double& best, double& best_dist) {
   const double* presence = w.presence[j];
+  int n = 0;  // the list, built without a branch on presence
+  for (int k = 0; k < count; ++k) {
+    w.rank[k] = n;
+    w.present[n] = k;
+    n += !(presence[k] < kZero);
+  }
+  w.rank[count] = n;
   best = 0.0;
   best_dist = 0.0;
-  for (int i = 0; i < count; ++i) {
-    if (presence[i] < kZero) continue;
-    // The cluster around obstacle i: present obstacles whose distance lies within its radius of its
-    // own, scanning outward from i in sorted order until one (present or not) falls outside.
-    const double lo = w.s_dist[i] - w.s_radius[i], hi = w.s_dist[i] + w.s_radius[i];
-    double sum = 0.0, dist = w.s_dist[i];
-    int members = 0;
-    // Absent obstacles add exactly 0 (selects rather than branches: presence is data-dependent).
-    for (int k = i - 1; k >= 0 && w.s_dist[k] >= lo; --k) {
-      const bool in = !(presence[k] < kZero);
-      dist = in ? w.s_dist[k] : dist;
-      sum += in ? presence[k] : 0.0;
-      members += in;
-    }
-    for (int k = i + 1; k < count && w.s_dist[k] <= hi; ++k) {
-      const bool in = !(presence[k] < kZero);
-      sum += in ? presence[k] : 0.0;
-      members += in;
-    }
+  for (int p = 0; p < n; ++p) {
+    const int i = w.present[p];
+    const int first = w.rank[w.window_lo[i]], last = w.rank[w.window_hi[i] + 1];  // the window's run [first, last)
+    double sum = 0.0;
+    for (int q = p - 1; q >= first; --q) sum += presence[w.present[q]];
+    for (int q = p + 1; q < last; ++q) sum += presence[w.present[q]];
+    const int members = last - first - 1;
+    // The nearest member in sorted order below i, where the backward scan ended; i itself without one.
+    const double dist = first < p ? w.s_dist[w.present[first]] : w.s_dist[i];
     const double density = members > 0 ? presence[i] + sum / members : presence[i];
     if (density > best) {
       best = density;
@@ -232,6 +252,7 @@ void cbrSpatialFeatures(const CbrFeatureConfig& cfg, Vec2 goal_ego, const Obstac
       w.presence[j][i] = minD(1.0, arcOverlap(wrap180Offset(angle - width * j), half, region_half) / width);
     }
   }
+  clusterWindows(w, count);
   for (int j = 0; j < regions; ++j) {
     double best = 0.0, best_dist = 0.0;
     densestCluster(w, j, count, cfg.dense_enough, best, best_dist);
