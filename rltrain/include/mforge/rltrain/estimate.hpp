@@ -30,8 +30,8 @@ struct MdpEstimateOptions {
   int learner = 0;               // the robot's QLEARN coordinators in compile order
   double gamma = -1.0;           // discount; < 0: the logs' (the learner's q_gamma)
   double unvisited_reward = 0.0; // reward of the self-loop that stands in for an unvisited (s, a)
-  // Largest states × actions accepted (checked before allocating the reward table).
-  std::int64_t max_state_actions = std::int64_t{1} << 24;
+  // Largest states × actions accepted, checked before anything is allocated (the runtime's Q-table limit).
+  std::int64_t max_state_actions = std::int64_t{1} << 20;
 };
 
 struct MdpEstimate {
