@@ -154,7 +154,8 @@ has() { [[ " ${experiments[*]} " == *" $1 "* ]]; }
     echo "## Experiment 4b: Q-learning on the intercept scenario (must-show: learned beats the hand-written FSA)"
     echo
     table qlearn "learned success %|%.1f|.learned_success * 100" "hand-written FSA %|%.1f|.handmade_success * 100" \
-      "learned − FSA|%.1f|(.learned_success - .handmade_success) * 100" "before training %|%.1f|.initial_success * 100"
+      "learned − FSA|%.1f|(.learned_success - .handmade_success) * 100" "before training %|%.1f|.initial_success * 100" \
+      "model-based %|%.1f|.model_based_success * 100"
     echo
   fi
   if has pomdp-cost; then
