@@ -154,6 +154,8 @@ int runSolveMdp(const SolveMdpArgs& args, const char* algorithm) {
                       "--robot, --learner, --gamma, --unvisited-reward, --model-out and --qtable-out apply to "
                       "--from-logs only",
                       {}});
+  if (!args.logs.empty() && args.underlying_mdp)
+    return fail(Error{ErrorCode::kUsage, "--underlying-mdp applies to a model file, not to --from-logs", {}});
   nlohmann::ordered_json estimate = nlohmann::ordered_json::object();
   Expected<MdpEstimate> est = MdpEstimate{};
   Expected<Mdp> mdp = Error{};

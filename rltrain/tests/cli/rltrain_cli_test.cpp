@@ -305,6 +305,7 @@ TEST(RltrainCliFromLogs, BadInputAndUsage) {
   EXPECT_EQ(runMforge("rltrain vi " + kData + "chain.mdp --robot qRobot").code, 2);
   EXPECT_EQ(runMforge("rltrain vi " + kData + "chain.mdp --model-out " + tmp(f.prefix + "x.mdp")).code, 2);
   EXPECT_EQ(runMforge("rltrain pi " + kData + "chain.mdp --qtable-out " + tmp(f.prefix + "x.json")).code, 2);
+  EXPECT_EQ(runMforge("rltrain vi --from-logs " + log + " --underlying-mdp").code, 2);
   ASSERT_EQ(runMforge(f.run("--max-steps 30 --log " + log)).code, 0);
   EXPECT_EQ(runMforge("rltrain vi --from-logs " + log + " --gamma 1").code, 2);
   std::remove(log.c_str());
