@@ -1,4 +1,4 @@
-// `mforge casebase train | show | eval` end to end: a GoTo run on a small generated field logged with
+// `mforge casebase train | show | import | export | eval` end to end: a GoTo run on a small generated field logged with
 // its obstacles, a library trained from the log (deterministically), shown as a table and SVG, and
 // evaluated with GoTo_CBR on a field and on generated fields; bad logs and options are exit 3 / 2.
 #include <gtest/gtest.h>
@@ -97,6 +97,49 @@ TEST(CasebaseCli, ContinuesFromALibraryAndWritesMissionLabText) {
   auto a = nlohmann::json::parse(readText(first)), b = nlohmann::json::parse(readText(cont));
   // The second pass meets the same situations again: the first library's cases are used more.
   EXPECT_GT(b["cases"][0]["uses"].get<long>(), a["cases"][0]["uses"].get<long>());
+}
+
+// `casebase import | export` against MissionLab's own file: the shipped library imported to our JSON
+// and exported again is the shipped file, byte for byte; a trained library's statistics, which the
+// text cannot hold, are named as dropped; the wrong extension is a usage error, a broken file exit 3.
+TEST(CasebaseCli, ImportExportReproduceTheShippedLibrary) {
+  const std::string shipped =
+      std::string(MFORGE_SOURCE_DIR) + "/../shared/missionlab/demos/mars_demos/cbr_behavioral_select.cases";
+  if (!std::ifstream(shipped).good()) GTEST_SKIP() << "needs ../shared (MissionLab's demos)";
+  const std::string prefix = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+  const std::string json = tmp(prefix + ".json"), back = tmp(prefix + ".cases"), again = tmp(prefix + "_again.json");
+  auto im = runMforge("casebase import " + shipped + " -o " + json + " --json");
+  ASSERT_EQ(im.code, 0) << im.out;
+  auto j = nlohmann::json::parse(im.out);
+  EXPECT_EQ(j["format"], "mforge-cases");
+  EXPECT_EQ(j["cases"], 7);
+  EXPECT_EQ(j["regions"], 4);
+  EXPECT_EQ(nlohmann::json::parse(readText(json))["format"], "mforge-cases");
+  ASSERT_EQ(runMforge("casebase export " + json + " -o " + back).code, 0);
+  EXPECT_EQ(readText(back), readText(shipped));
+  ASSERT_EQ(runMforge("casebase import " + back + " -o " + again).code, 0);
+  EXPECT_EQ(readText(again), readText(json));
+  // A trained library carries uses and activation: exported, they are named as not written.
+  const Logged& l = logged();
+  ASSERT_TRUE(l.ok);
+  const std::string trained = tmp(prefix + "_trained.json");
+  ASSERT_EQ(runMforge("casebase train " + l.log + " -o " + trained).code, 0);
+  auto ex = runMforge("casebase export " + trained + " -o " + back + " --json", true);
+  ASSERT_EQ(ex.code, 0) << ex.out;
+  EXPECT_NE(ex.out.find("training statistics (uses, activation) that .cases cannot hold"), std::string::npos) << ex.out;
+  EXPECT_NE(readText(back).find("- Features Vector Size"), std::string::npos);
+  // Usage and bad input.
+  EXPECT_EQ(runMforge("casebase export " + json + " -o " + tmp(prefix + "_x.json")).code, 2);
+  EXPECT_EQ(runMforge("casebase import " + shipped + " -o " + tmp(prefix + "_x.cases")).code, 2);
+  const std::string broken = tmp(prefix + "_broken.cases");
+  std::string text = readText(shipped);
+  text.replace(text.find("Features Vector Size"), 20, "Features Vector Sise");
+  std::ofstream(broken, std::ios::binary) << text;
+  auto b = runMforge("casebase import " + broken + " -o " + tmp(prefix + "_y.json"), true);
+  EXPECT_EQ(b.code, 3);
+  EXPECT_NE(b.out.find(broken + ":"), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find("error:"), std::string::npos) << b.out;
+  EXPECT_FALSE(std::ifstream(tmp(prefix + "_y.json")).good());
 }
 
 TEST(CasebaseCli, BadInputIsExit3WithALocation) {

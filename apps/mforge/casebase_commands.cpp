@@ -1,5 +1,6 @@
-// mforge casebase train | show | eval | tune: learn a CBR case library from run logs, look at one,
-// measure one with GoTo_CBR in the simulator, and fine-tune and shrink one there (docs/casebase.md).
+// mforge casebase train | show | import | export | eval | tune: learn a CBR case library from run logs,
+// look at one, convert between MissionLab's .cases and our JSON, measure one with GoTo_CBR in the
+// simulator, and fine-tune and shrink one there (docs/casebase.md).
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -45,6 +46,12 @@ std::vector<double> caseTraversability(const Case& c) {
   return std::vector<double>(f, f + r.features.spatial.num_regions);
 }
 
+// A library as file text: MissionLab's `.cases` layout or our JSON.
+Expected<std::string> libraryText(const CaseLibrary& lib, bool missionlab) {
+  if (missionlab) return casebase::writeCasesText(lib);
+  return casebase::writeCasesJson(lib);
+}
+
 // ---- train -----------------------------------------------------------------------------------------
 
 struct TrainArgs {
@@ -88,14 +95,9 @@ int runTrain(const TrainArgs& a) {
     }
   }
   CaseLibrary lib = trainer.library();
-  std::string text;
-  if (endsWith(a.output, ".cases")) {
-    auto t = casebase::writeCasesText(lib);
-    if (!t) return fail(t.error());
-    text = *t;
-  } else {
-    text = casebase::writeCasesJson(lib);
-  }
+  auto written = libraryText(lib, endsWith(a.output, ".cases"));
+  if (!written) return fail(written.error());
+  const std::string& text = *written;
   std::vector<std::string> inputs = a.logs;
   if (!a.from.empty()) inputs.push_back(a.from);
   if (auto w = writeArtifact(a.output, text, inputs); !w) return fail(w.error());
@@ -223,6 +225,51 @@ int runShow(const ShowArgs& a) {
                 c.long_term.value, c.case_time.value, out(c, rt::kCbrMoveToGoalGain), out(c, rt::kCbrNoiseGain),
                 out(c, rt::kCbrNoisePersistence), out(c, rt::kCbrObstacleGain), out(c, rt::kCbrObstacleSphere),
                 c.success, static_cast<long long>(c.uses), c.activation);
+  return kExitOk;
+}
+
+// ---- import | export: MissionLab's .cases <-> our JSON ------------------------------------------------
+
+struct ConvertArgs {
+  std::string input;
+  std::string output;
+  bool json = false;
+};
+
+// `import` writes our JSON, `export` MissionLab's text; either reads both formats.
+int runConvert(const ConvertArgs& a, bool to_missionlab) {
+  const char* verb = to_missionlab ? "export" : "import";
+  if (to_missionlab ? endsWith(a.output, ".json") : endsWith(a.output, ".cases")) {
+    return fail(Error{ErrorCode::kUsage,
+                      fmt::format("casebase {} writes {}: '{}' names the other format (use casebase {})", verb,
+                                  to_missionlab ? "MissionLab .cases" : "mforge JSON", a.output,
+                                  to_missionlab ? "import" : "export"),
+                      {}});
+  }
+  auto lib = casebase::readCaseLibraryFile(a.input);
+  if (!lib) return fail(lib.error());
+  auto text = libraryText(*lib, to_missionlab);
+  if (!text) return fail(text.error());
+  // MissionLab's text has no place for the training statistics: say what is dropped.
+  std::size_t with_stats = 0;
+  for (const Case& c : lib->cases) with_stats += (c.uses != 0 || c.activation != 0.0) ? 1 : 0;
+  if (to_missionlab && with_stats > 0)
+    std::fprintf(stderr, "note: %zu case(s) carry training statistics (uses, activation) that .cases cannot hold; "
+                 "they are not written\n", with_stats);
+  if (auto w = writeArtifact(a.output, *text, {a.input}); !w) return fail(w.error());
+  if (a.json) {
+    nlohmann::ordered_json j;
+    j["input"] = a.input;
+    j["output"] = a.output;
+    j["format"] = to_missionlab ? "missionlab-cases" : "mforge-cases";
+    j["cases"] = lib->cases.size();
+    j["regions"] = lib->numRegions();
+    j["dropped_statistics"] = to_missionlab ? with_stats : 0;
+    printJson(j);
+  } else {
+    std::printf("wrote %s: %zu case(s), %d region(s), from %s\n", a.output.c_str(), lib->cases.size(),
+                lib->numRegions(), a.input.c_str());
+  }
   return kExitOk;
 }
 
@@ -505,7 +552,8 @@ int runTune(const TuneArgs& a) {
 }  // namespace
 
 void registerCasebaseCommands(CLI::App& app, Dispatcher& dispatcher) {
-  auto* cb = app.add_subcommand("casebase", "CBR case libraries: learn one from run logs, show, evaluate or tune one");
+  auto* cb = app.add_subcommand("casebase",
+                                "CBR case libraries: learn one from run logs, show, import, export, evaluate or tune one");
   cb->require_subcommand(1);
 
   auto t = std::make_shared<TrainArgs>();
@@ -527,6 +575,20 @@ void registerCasebaseCommands(CLI::App& app, Dispatcher& dispatcher) {
   show->add_option("--svg", s->svg, "Write a polar glyph of each case's traversability vector");
   show->add_flag("--json", s->json, "Print the table as JSON");
   dispatcher.bind(show, [s] { return runShow(*s); });
+
+  auto im = std::make_shared<ConvertArgs>();
+  auto* imp = cb->add_subcommand("import", "Convert a MissionLab .cases library into mforge JSON");
+  imp->add_option("CASES", im->input, "Case library to read (.cases, or mforge JSON)")->required();
+  imp->add_option("-o,--output", im->output, "mforge JSON library to write (docs/formats/cases.md)")->required();
+  imp->add_flag("--json", im->json, "Print a JSON summary on stdout");
+  dispatcher.bind(imp, [im] { return runConvert(*im, false); });
+
+  auto ex = std::make_shared<ConvertArgs>();
+  auto* exp = cb->add_subcommand("export", "Write a case library in MissionLab's .cases format");
+  exp->add_option("CASES", ex->input, "Case library to read (mforge JSON, or .cases)")->required();
+  exp->add_option("-o,--output", ex->output, "MissionLab .cases file to write")->required();
+  exp->add_flag("--json", ex->json, "Print a JSON summary on stdout");
+  dispatcher.bind(exp, [ex] { return runConvert(*ex, true); });
 
   auto e = std::make_shared<EvalArgs>();
   auto* eval = cb->add_subcommand("eval", "Run GoTo_CBR with a case library: solved runs, mean steps and distance");
