@@ -350,3 +350,42 @@ TEST(RunCli, LogHasLearningMomentumsValuesChangingOnlyAtReassessments) {
   }
   EXPECT_GE(changes, 5);
 }
+
+// `run --episodes N` is N runs with seeds S..S+N-1 whose QLEARN tables carry from one to the next:
+// the same bytes as N single runs with --qtable, one log per episode, and a summary over them.
+TEST(RunCliEpisodes, EqualRepeatedRunsWithAQTable) {
+  const std::string dir = std::string(MFORGE_SOURCE_DIR) + "/examples/intercept/";
+  const std::string mission = dir + "intercept_qlearn.cdl", world = dir + "intercept.ovl";
+  const std::string prefix = runTmp(::testing::UnitTest::GetInstance()->current_test_info()->name());
+  const std::string q_once = prefix + "_once.json", q_rep = prefix + "_rep.json", log = prefix + ".jsonl";
+  std::remove(q_once.c_str());
+  std::remove(q_rep.c_str());
+  const std::string base = "run " + mission + " --world " + world + " --max-steps 300 ";
+  RunCmd r = runMforge(base + "--episodes 3 --seed 5 --qtable " + q_once + " --log " + log + " --json");
+  ASSERT_EQ(r.code, 0) << r.out;
+  auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j["episodes"], 3);
+  EXPECT_EQ(j["first_seed"], 5);
+  ASSERT_EQ(j["runs"].size(), 3u);
+  int completed = 0;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(j["runs"][i]["seed"], 5 + i);
+    completed += j["runs"][i]["completed"].get<bool>() ? 1 : 0;
+  }
+  EXPECT_EQ(j["completed_episodes"], completed);
+  for (int i = 0; i < 3; ++i) {
+    const std::string single_log = prefix + "_single.jsonl";
+    ASSERT_EQ(runMforge(base + "--seed " + std::to_string(5 + i) + " --qtable " + q_rep + " --log " + single_log).code, 0);
+    // The episode's own log is the single run's, byte for byte.
+    EXPECT_EQ(slurp(prefix + "-" + std::to_string(i) + ".jsonl"), slurp(single_log)) << i;
+  }
+  EXPECT_EQ(slurp(q_once), slurp(q_rep));
+  EXPECT_EQ(nlohmann::json::parse(slurp(q_once))["tables"][0]["runs"], 3);
+  // One episode is a plain run: the single-run JSON, the log at its own path.
+  RunCmd one = runMforge(base + "--episodes 1 --json --log " + log);
+  ASSERT_EQ(one.code, 0);
+  EXPECT_TRUE(nlohmann::json::parse(one.out).contains("final_state"));
+  EXPECT_FALSE(slurp(log).empty());
+  EXPECT_EQ(runMforge(base + "--episodes 2 --record-io " + prefix + "_io").code, 2);
+  EXPECT_EQ(runMforge(base + "--episodes 0").code, 2);
+}

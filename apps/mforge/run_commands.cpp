@@ -47,7 +47,16 @@ struct RunArgs {
   std::string cases;               // --cases FILE: GoTo_CBR's case library (.cases or .json)
   bool cbr_learn = false;
   bool cbr_sqrt = false;
+  int episodes = 1;                // --episodes N: seeds S..S+N-1, QLEARN tables carried between them
 };
+
+// Episode i's file for a per-run output: PATH itself for a single run, else PATH with "-i" before
+// its extension (run.jsonl -> run-0.jsonl, run-1.jsonl, ...).
+std::string episodePath(const std::string& path, int episodes, int i) {
+  if (path.empty() || episodes <= 1) return path;
+  const std::filesystem::path p(path);
+  return (p.parent_path() / (p.stem().string() + "-" + std::to_string(i) + p.extension().string())).string();
+}
 
 Expected<void> loadCases(const RunArgs& a, const runtime::Mission& mission, sim::RunOptions& o) {
   auto cases = loadCaseLibraryFor(a.cases, a.mission, mission, o.cbr.features.num_regions);
@@ -135,70 +144,120 @@ int runRun(const RunArgs& a) {
   auto world = loadWorld(a.world);
   if (!world) return fail(world.error());
 
-  std::ostringstream log_text;
-  std::unique_ptr<sim::RunLogWriter> writer;
-  if (!a.log.empty()) writer = std::make_unique<sim::RunLogWriter>(log_text, a.log_obstacles);
-  std::unique_ptr<emit::LineIoRecorder> recorder;
-  if (!a.record_io.empty()) o.record_io = (recorder = std::make_unique<emit::LineIoRecorder>(a.record_io)).get();
-  auto run = sim::runMission(loaded->mission, *world, o, writer.get());
-  if (!run) return fail(run.error());
-  if (recorder)
-    if (auto w = recorder->finish(); !w) return fail(w.error());
-  const sim::RunSummary& r = *run;
-
+  if (a.episodes > 1 && !a.record_io.empty())
+    return fail(Error{ErrorCode::kUsage, "--record-io records one run: use it without --episodes", {}});
   std::vector<std::string> inputs{a.mission, a.world};
-  // The learned tables replace the file (or create it): the next run continues from them.
-  if (!a.qtable.empty() && !r.qtables.empty())
-    if (auto w = writeArtifact(a.qtable, rltrain::qTableFileJson(r.qtables, a.mission), inputs); !w) return fail(w.error());
-  if (!a.log.empty())
-    if (auto w = writeArtifact(a.log, log_text.str(), inputs); !w) return fail(w.error());
-  if (!a.svg.empty()) {
-    sim::SvgOptions svg;
-    svg.time = r.sim_time;
-    for (const auto& rr : r.robots) svg.trajectories.push_back(rr.trajectory);
-    if (auto w = writeArtifact(a.svg, sim::renderSvg(r.final_world, svg), inputs); !w) return fail(w.error());
-  }
-  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (a.json) {
-    nlohmann::ordered_json j;
-    j["mission"] = a.mission;
-    j["world"] = a.world;
-    j["seed"] = a.seed;
-    j["dt"] = a.dt;
-    j["outcome"] = r.completed ? "completed" : "max_steps";
-    j["completed"] = r.completed;
-    j["steps"] = r.steps;
-    j["sim_time"] = r.sim_time;
-    j["distance"] = r.distance;
-    j["collisions"] = r.collisions;
-    if (r.robots.size() == 1) {
-      j["final_state"] = robotJson(r.robots.front())["final_state"];
-    } else {
-      nlohmann::ordered_json fs = nlohmann::ordered_json::array();
-      for (const auto& rr : r.robots) fs.push_back(robotJson(rr)["final_state"]);
-      j["final_state"] = fs;
+  nlohmann::ordered_json episodes_json = nlohmann::ordered_json::array();
+  int completed = 0;
+  double steps_completed = 0.0, distance_completed = 0.0;
+  std::int64_t collisions = 0;
+  std::vector<sim::QTable> tables = std::move(o.qtables_in);
+  for (int ep = 0; ep < a.episodes; ++ep) {
+    // An episode's time; the first one's includes loading the mission and world, as a single run's does.
+    const auto te = ep == 0 ? t0 : std::chrono::steady_clock::now();
+    sim::RunOptions oe = o;
+    oe.seed = a.seed + static_cast<std::uint64_t>(ep);
+    oe.qtables_in = std::move(tables);
+    const std::string log_path = episodePath(a.log, a.episodes, ep), svg_path = episodePath(a.svg, a.episodes, ep);
+    std::ostringstream log_text;
+    std::unique_ptr<sim::RunLogWriter> writer;
+    if (!log_path.empty()) writer = std::make_unique<sim::RunLogWriter>(log_text, a.log_obstacles);
+    std::unique_ptr<emit::LineIoRecorder> recorder;
+    if (!a.record_io.empty()) oe.record_io = (recorder = std::make_unique<emit::LineIoRecorder>(a.record_io)).get();
+    auto run = sim::runMission(loaded->mission, *world, oe, writer.get());
+    if (!run) return fail(run.error());
+    if (recorder)
+      if (auto w = recorder->finish(); !w) return fail(w.error());
+    const sim::RunSummary& r = *run;
+    // The next episode continues from the learned tables, as a repeated `run --qtable` would.
+    tables = r.qtables;
+    if (!log_path.empty())
+      if (auto w = writeArtifact(log_path, log_text.str(), inputs); !w) return fail(w.error());
+    if (!svg_path.empty()) {
+      sim::SvgOptions svg;
+      svg.time = r.sim_time;
+      for (const auto& rr : r.robots) svg.trajectories.push_back(rr.trajectory);
+      if (auto w = writeArtifact(svg_path, sim::renderSvg(r.final_world, svg), inputs); !w) return fail(w.error());
     }
-    j["states_visited"] = r.states_visited;
-    j["states_total"] = r.states_total;
-    nlohmann::ordered_json robots = nlohmann::ordered_json::array();
-    for (const auto& rr : r.robots) robots.push_back(robotJson(rr));
-    j["robots"] = robots;
-    if (!a.log.empty()) j["log"] = a.log;
-    if (!a.svg.empty()) j["svg"] = a.svg;
-    if (!a.record_io.empty()) j["record_io"] = a.record_io;
-    if (!a.qtable.empty() && !r.qtables.empty()) j["qtable"] = a.qtable;
-    j["time_s"] = seconds;
-    printJson(j);
-  } else {
-    std::fprintf(stderr, "%s: %s after %lld step(s) (%.6g s simulated), %zu robot(s), distance %.3f m, %lld collision(s), "
-                 "states visited %d of %d, %.2f s\n",
-                 a.mission.c_str(), r.completed ? "completed" : "stopped at --max-steps",
-                 static_cast<long long>(r.steps), r.sim_time, r.robots.size(), r.distance,
-                 static_cast<long long>(r.collisions), r.states_visited, r.states_total, seconds);
-    for (const auto& rr : r.robots)
-      std::fprintf(stderr, "  %s: final state %s, %.3f m, %lld collision(s), states %d/%d\n", rr.name.c_str(),
-                   rr.final_state.empty() ? "-" : rr.final_state.c_str(), rr.distance,
-                   static_cast<long long>(rr.collisions), rr.states_visited, rr.states_total);
+    if (r.completed) {
+      ++completed;
+      steps_completed += static_cast<double>(r.steps);
+      distance_completed += r.distance;
+    }
+    collisions += r.collisions;
+    double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - te).count();
+    if (a.json) {
+      nlohmann::ordered_json j;
+      j["mission"] = a.mission;
+      j["world"] = a.world;
+      j["seed"] = oe.seed;
+      j["dt"] = a.dt;
+      j["outcome"] = r.completed ? "completed" : "max_steps";
+      j["completed"] = r.completed;
+      j["steps"] = r.steps;
+      j["sim_time"] = r.sim_time;
+      j["distance"] = r.distance;
+      j["collisions"] = r.collisions;
+      if (r.robots.size() == 1) {
+        j["final_state"] = robotJson(r.robots.front())["final_state"];
+      } else {
+        nlohmann::ordered_json fs = nlohmann::ordered_json::array();
+        for (const auto& rr : r.robots) fs.push_back(robotJson(rr)["final_state"]);
+        j["final_state"] = fs;
+      }
+      j["states_visited"] = r.states_visited;
+      j["states_total"] = r.states_total;
+      nlohmann::ordered_json robots = nlohmann::ordered_json::array();
+      for (const auto& rr : r.robots) robots.push_back(robotJson(rr));
+      j["robots"] = robots;
+      if (!log_path.empty()) j["log"] = log_path;
+      if (!svg_path.empty()) j["svg"] = svg_path;
+      if (!a.record_io.empty()) j["record_io"] = a.record_io;
+      if (!a.qtable.empty() && !r.qtables.empty()) j["qtable"] = a.qtable;
+      j["time_s"] = seconds;
+      episodes_json.push_back(std::move(j));
+    } else {
+      std::fprintf(stderr, "%s%s: %s after %lld step(s) (%.6g s simulated), %zu robot(s), distance %.3f m, %lld "
+                   "collision(s), states visited %d of %d, %.2f s\n",
+                   a.mission.c_str(), a.episodes > 1 ? fmt::format(" (episode {}, seed {})", ep, oe.seed).c_str() : "",
+                   r.completed ? "completed" : "stopped at --max-steps", static_cast<long long>(r.steps), r.sim_time,
+                   r.robots.size(), r.distance, static_cast<long long>(r.collisions), r.states_visited, r.states_total,
+                   seconds);
+      for (const auto& rr : r.robots)
+        std::fprintf(stderr, "  %s: final state %s, %.3f m, %lld collision(s), states %d/%d\n", rr.name.c_str(),
+                     rr.final_state.empty() ? "-" : rr.final_state.c_str(), rr.distance,
+                     static_cast<long long>(rr.collisions), rr.states_visited, rr.states_total);
+    }
+  }
+  // The learned tables replace the file (or create it): the next run continues from them.
+  if (!a.qtable.empty() && !tables.empty())
+    if (auto w = writeArtifact(a.qtable, rltrain::qTableFileJson(tables, a.mission), inputs); !w) return fail(w.error());
+  const double mean_steps = completed > 0 ? steps_completed / completed : 0.0;
+  const double mean_distance = completed > 0 ? distance_completed / completed : 0.0;
+  if (a.json) {
+    if (a.episodes == 1) {
+      printJson(episodes_json.front());
+    } else {
+      nlohmann::ordered_json j;
+      j["mission"] = a.mission;
+      j["world"] = a.world;
+      j["episodes"] = a.episodes;
+      j["first_seed"] = a.seed;
+      j["completed_episodes"] = completed;
+      j["mean_steps_completed"] = completed > 0 ? nlohmann::ordered_json(mean_steps) : nlohmann::ordered_json();
+      j["mean_distance_completed"] = completed > 0 ? nlohmann::ordered_json(mean_distance) : nlohmann::ordered_json();
+      j["collisions"] = collisions;
+      if (!a.qtable.empty() && !tables.empty()) j["qtable"] = a.qtable;
+      j["runs"] = std::move(episodes_json);
+      j["time_s"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      printJson(j);
+    }
+  } else if (a.episodes > 1) {
+    std::fprintf(stderr, "%d episode(s) (seeds %llu..%llu): %d completed", a.episodes,
+                 static_cast<unsigned long long>(a.seed),
+                 static_cast<unsigned long long>(a.seed + static_cast<std::uint64_t>(a.episodes) - 1), completed);
+    if (completed > 0) std::fprintf(stderr, ", mean %.1f step(s) and %.3f m over those", mean_steps, mean_distance);
+    std::fprintf(stderr, ", %lld collision(s)\n", static_cast<long long>(collisions));
   }
   return kExitOk;
 }
@@ -239,6 +298,10 @@ void registerRunCommands(CLI::App& app, Dispatcher& dispatcher) {
   c->add_flag("--cbr-sqrt-similarity", a->cbr_sqrt, "CBR spatial similarity with the seed report's square root");
   c->add_option("--record-io", a->record_io,
                 "Write each robot's line-protocol streams to DIR/<robot>/{sensors,commands}.txt (replay with runtime emit)");
+  c->add_option("--episodes", a->episodes,
+                "Run N episodes, seeds S..S+N-1, QLEARN tables carried from one to the next (--log/--svg: one file "
+                "per episode, PATH-i)")
+      ->capture_default_str()->check(CLI::Range(1, 1000000));
   c->add_flag("--json", a->json, "Print a JSON summary on stdout");
   dispatcher.bind(c, [a] { return runRun(*a); });
 }
