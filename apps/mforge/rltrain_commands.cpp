@@ -54,8 +54,8 @@ std::string modelLabel(const SolveMdpArgs& args) {
   return args.logs.size() == 1 ? args.logs.front() : fmt::format("{} run logs", args.logs.size());
 }
 
-// --from-logs: the estimated MDP (estimate.hpp), its summary on stderr (stdout with the text report),
-// and --model-out.
+// --from-logs: the estimated MDP (estimate.hpp), its summary for the report and the JSON, and
+// --model-out.
 Expected<MdpEstimate> estimateFromLogs(const SolveMdpArgs& args, nlohmann::ordered_json& summary) {
   MdpEstimateOptions o;
   o.robot = args.robot;

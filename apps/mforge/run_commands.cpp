@@ -301,7 +301,7 @@ void registerRunCommands(CLI::App& app, Dispatcher& dispatcher) {
   c->add_option("--episodes", a->episodes,
                 "Run N episodes, seeds S..S+N-1, QLEARN tables carried from one to the next (--log/--svg: one file "
                 "per episode, PATH-i)")
-      ->capture_default_str()->check(CLI::Range(1, 1000000));
+      ->capture_default_str()->check(CLI::Range(1, 100000));
   c->add_flag("--json", a->json, "Print a JSON summary on stdout");
   dispatcher.bind(c, [a] { return runRun(*a); });
 }
