@@ -576,19 +576,28 @@ void registerCasebaseCommands(CLI::App& app, Dispatcher& dispatcher) {
   show->add_flag("--json", s->json, "Print the table as JSON");
   dispatcher.bind(show, [s] { return runShow(*s); });
 
-  auto im = std::make_shared<ConvertArgs>();
-  auto* imp = cb->add_subcommand("import", "Convert a MissionLab .cases library into mforge JSON");
-  imp->add_option("CASES", im->input, "Case library to read (.cases, or mforge JSON)")->required();
-  imp->add_option("-o,--output", im->output, "mforge JSON library to write (docs/formats/cases.md)")->required();
-  imp->add_flag("--json", im->json, "Print a JSON summary on stdout");
-  dispatcher.bind(imp, [im] { return runConvert(*im, false); });
-
-  auto ex = std::make_shared<ConvertArgs>();
-  auto* exp = cb->add_subcommand("export", "Write a case library in MissionLab's .cases format");
-  exp->add_option("CASES", ex->input, "Case library to read (mforge JSON, or .cases)")->required();
-  exp->add_option("-o,--output", ex->output, "MissionLab .cases file to write")->required();
-  exp->add_flag("--json", ex->json, "Print a JSON summary on stdout");
-  dispatcher.bind(exp, [ex] { return runConvert(*ex, true); });
+  // import and export: the same options, each verb writing its own format.
+  struct ConvertVerb {
+    const char* name;
+    const char* about;
+    const char* input;
+    const char* output;
+    bool to_missionlab;
+  };
+  for (const ConvertVerb& v :
+       {ConvertVerb{"import", "Convert a MissionLab .cases library into mforge JSON",
+                    "Case library to read (.cases, or mforge JSON)", "mforge JSON library to write (docs/formats/cases.md)",
+                    false},
+        ConvertVerb{"export", "Write a case library in MissionLab's .cases format",
+                    "Case library to read (mforge JSON, or .cases)", "MissionLab .cases file to write", true}}) {
+    auto args = std::make_shared<ConvertArgs>();
+    auto* cmd = cb->add_subcommand(v.name, v.about);
+    cmd->add_option("CASES", args->input, v.input)->required();
+    cmd->add_option("-o,--output", args->output, v.output)->required();
+    cmd->add_flag("--json", args->json, "Print a JSON summary on stdout");
+    const bool to_missionlab = v.to_missionlab;
+    dispatcher.bind(cmd, [args, to_missionlab] { return runConvert(*args, to_missionlab); });
+  }
 
   auto e = std::make_shared<EvalArgs>();
   auto* eval = cb->add_subcommand("eval", "Run GoTo_CBR with a case library: solved runs, mean steps and distance");

@@ -157,16 +157,17 @@ int runSolveMdp(const SolveMdpArgs& args, const char* algorithm) {
   if (!args.logs.empty() && args.underlying_mdp)
     return fail(Error{ErrorCode::kUsage, "--underlying-mdp applies to a model file, not to --from-logs", {}});
   nlohmann::ordered_json estimate = nlohmann::ordered_json::object();
+  // The MDP solved: the file's, or the estimate's (not copied out of it).
   Expected<MdpEstimate> est = MdpEstimate{};
-  Expected<Mdp> mdp = Error{};
+  Expected<Mdp> file = Mdp{};
   if (args.logs.empty()) {
-    mdp = loadMdp(args);
+    file = loadMdp(args);
+    if (!file) return fail(file.error());
   } else {
     est = estimateFromLogs(args, estimate);
     if (!est) return fail(est.error());
-    mdp = est->mdp;
   }
-  if (!mdp) return fail(mdp.error());
+  const Mdp* mdp = args.logs.empty() ? &*file : &est->mdp;
   Expected<MdpSolution> sol = Error{};
   if (std::string(algorithm) == "vi") {
     ValueIterationOptions opt;

@@ -170,7 +170,8 @@ int runRun(const RunArgs& a) {
       if (auto w = recorder->finish(); !w) return fail(w.error());
     const sim::RunSummary& r = *run;
     // The next episode continues from the learned tables, as a repeated `run --qtable` would.
-    tables = r.qtables;
+    const bool learned = !r.qtables.empty();
+    tables = std::move(run->qtables);
     if (!log_path.empty())
       if (auto w = writeArtifact(log_path, log_text.str(), inputs); !w) return fail(w.error());
     if (!svg_path.empty()) {
@@ -213,7 +214,7 @@ int runRun(const RunArgs& a) {
       if (!log_path.empty()) j["log"] = log_path;
       if (!svg_path.empty()) j["svg"] = svg_path;
       if (!a.record_io.empty()) j["record_io"] = a.record_io;
-      if (!a.qtable.empty() && !r.qtables.empty()) j["qtable"] = a.qtable;
+      if (!a.qtable.empty() && learned) j["qtable"] = a.qtable;
       j["time_s"] = seconds;
       episodes_json.push_back(std::move(j));
     } else {
