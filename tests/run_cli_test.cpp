@@ -433,3 +433,39 @@ TEST(RunCliEpisodes, EqualRepeatedRunsWithALearnedCaseLibrary) {
   EXPECT_NE(g.out.find("not written"), std::string::npos) << g.out;
   EXPECT_FALSE(std::filesystem::exists(none));
 }
+
+// --cases-out holds one library: a mission with two GoTo_CBR robots is refused before anything runs
+// (exit 2, naming both, no log written). The same mission runs, both robots learning, without it.
+TEST(RunCliEpisodes, CasesOutRefusesTwoCbrRobotsBeforeRunning) {
+  const std::string prefix = runTmp(::testing::UnitTest::GetInstance()->current_test_info()->name());
+  const std::string field = prefix + "_field.ovl";
+  ASSERT_EQ(runMforge("sim field --density 0.05 --size 100x100 --seed 3 --start 5,50 --goal 95,50 -o " + field).code, 0);
+  // goto_cbr.cdl's robot, and a second one with its own binding point, in one group.
+  const std::string one = slurp(std::string(MFORGE_SOURCE_DIR) + "/bench/missions/goto_cbr.cdl");
+  const std::string robots = one.substr(0, one.find("NoName:["));
+  std::string second = robots.substr(robots.find("instBP"));
+  auto replaceAll = [](std::string& s, const std::string& from, const std::string& to) {
+    for (std::size_t at = s.find(from); at != std::string::npos; at = s.find(from, at + to.size())) s.replace(at, from.size(), to);
+  };
+  replaceAll(second, "$BP", "$BP2");
+  replaceAll(second, "$R ", "$R2 ");
+  replaceAll(second, "fieldRobot", "secondRobot");
+  const std::string mission = prefix + "_two.cdl";
+  spit(mission, robots + second + "NoName:[\n[\n    $R,\n    $R2]<1,1>|Group of Robots|\n]<1,1>\n");
+
+  const std::string base = "run " + mission + " --world " + field + " --max-steps 20 --cbr-learn --cases " +
+                           std::string(MFORGE_SHARED_DIR) + "/missionlab/demos/mars_demos/cbr_behavioral_select.cases ";
+  const std::string out = prefix + "_out.json", log = prefix + ".jsonl", io = prefix + "_io";
+  for (const std::string& f : {out, log, io}) std::remove(f.c_str());
+  // --record-io's file is written as soon as the run ends, before anything else is checked.
+  RunCmd refused = runMforge(base + "--cases-out " + out + " --log " + log + " --record-io " + io, /*capture_stderr=*/true);
+  EXPECT_EQ(refused.code, 2) << refused.out;
+  EXPECT_NE(refused.out.find("fieldRobot and secondRobot"), std::string::npos) << refused.out;
+  EXPECT_FALSE(std::filesystem::exists(out));
+  EXPECT_FALSE(std::filesystem::exists(log));
+  EXPECT_FALSE(std::filesystem::exists(io));
+
+  RunCmd both = runMforge(base + "--json");
+  ASSERT_EQ(both.code, 0) << both.out;
+  EXPECT_EQ(nlohmann::json::parse(both.out)["robots"].size(), 2u);
+}

@@ -149,6 +149,11 @@ int runRun(const RunArgs& a) {
     return fail(Error{ErrorCode::kUsage, "--record-io records one run: use it without --episodes", {}});
   if (!a.cases_out.empty() && !a.cbr_learn)
     return fail(Error{ErrorCode::kUsage, "--cases-out writes the library that --cbr-learn learns: add --cbr-learn", {}});
+  if (!a.cases_out.empty())
+    if (const auto cbr = sim::cbrRobotNames(loaded->mission, o); cbr.size() > 1)
+      return fail(Error{ErrorCode::kUsage,
+                        fmt::format("--cases-out holds one library, but robots {} and {} each run GoTo_CBR", cbr[0], cbr[1]),
+                        {}});
   std::vector<std::string> inputs{a.mission, a.world};
   nlohmann::ordered_json episodes_json = nlohmann::ordered_json::array();
   int completed = 0;
@@ -178,11 +183,6 @@ int runRun(const RunArgs& a) {
     const bool learned = !r.qtables.empty();
     tables = std::move(run->qtables);
     libraries = std::move(run->cbr_libraries);  // and from the case libraries the robots learned
-    if (!a.cases_out.empty() && libraries.size() > 1)
-      return fail(Error{ErrorCode::kUsage,
-                        fmt::format("--cases-out holds one library, but robots {} and {} each learned one",
-                                    libraries[0].robot, libraries[1].robot),
-                        {}});
     if (!log_path.empty())
       if (auto w = writeArtifact(log_path, log_text.str(), inputs); !w) return fail(w.error());
     if (!svg_path.empty()) {

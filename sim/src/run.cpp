@@ -40,6 +40,26 @@ Expected<void> RunOptions::validate() const {
   return {};
 }
 
+std::string robotName(const rt::Mission& mission, std::size_t k) {
+  const std::string& name = mission.robots[k].name;
+  return name.empty() ? fmt::format("robot{}", k + 1) : name;
+}
+
+std::vector<std::string> cbrRobotNames(const rt::Mission& mission, const RunOptions& options) {
+  std::vector<std::string> names;
+  for (std::size_t k = 0; k < mission.robots.size(); ++k) {
+    static const std::vector<rt::CbrCase> kNoCases;  // whether a robot runs CBR does not depend on its cases
+    rt::CompileInputs inputs;
+    inputs.cbr = options.cbr;
+    inputs.cbr_cases = &kNoCases;
+    rt::Program program;
+    rt::LoadError err;
+    if (rt::compile(mission, static_cast<int>(k), inputs, program, err) && program.uses_cbr)
+      names.push_back(robotName(mission, k));
+  }
+  return names;
+}
+
 namespace {
 
 constexpr int kMovingIdBase = 1'000'000;  // ids of MOVING objects: kMovingIdBase + index
@@ -224,7 +244,7 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
     Robot& r = robots[k];
     rt::LoadError err;
     rt::CompileInputs inputs;
-    r.name = mission.robots[k].name.empty() ? fmt::format("robot{}", k + 1) : mission.robots[k].name;
+    r.name = robotName(mission, k);
     inputs.cbr_cases = opt.cbr_cases ? &*opt.cbr_cases : nullptr;
     for (const RobotCases& c : opt.cbr_libraries_in)
       if (c.robot == r.name) inputs.cbr_cases = &c.cases;

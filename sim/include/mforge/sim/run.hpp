@@ -123,6 +123,15 @@ struct RunSummary {
   std::vector<RobotCases> cbr_libraries;
 };
 
+// The name robot k of `mission` runs under in logs, summaries and learned files: its CDL name, or
+// "robot<k+1>" for an unnamed one.
+std::string robotName(const runtime::Mission& mission, std::size_t k);
+
+// The names of the robots whose programs run a CBR selector (GoTo_CBR), in robot order: those a run
+// with `options.cbr.learn` returns a library for. A robot the runtime cannot compile is left out
+// (runMission reports it).
+std::vector<std::string> cbrRobotNames(const runtime::Mission& mission, const RunOptions& options);
+
 // Runs every robot of `mission` in `world`. Fails with kBadInput when a robot cannot be compiled by the
 // runtime (the message is the runtime's, naming the robot/state/primitive) or the mission has no
 // robot, with kUsage when options are invalid. `log` (may be null) receives the run log.
