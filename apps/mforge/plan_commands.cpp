@@ -23,6 +23,7 @@ struct PlanArgs {
   plan::PlanOptions options;
   std::string svg;
   bool json = false;
+  bool quiet = false;
 };
 
 int runPlan(const PlanArgs& a) {
@@ -43,7 +44,12 @@ int runPlan(const PlanArgs& a) {
   } else {
     return fail(Error{ErrorCode::kUsage, fmt::format("{} has no place named Goal: give --goal X,Y", a.world), {}});
   }
-  auto planned = plan::planPath(*world, start, goal, a.options);
+  plan::PlanOptions options = a.options;
+  if (!a.quiet)
+    options.progress = [](int done, int budget) {
+      std::fprintf(stderr, "plan: %d/%d RRT-Connect iterations, no path yet\n", done, budget);
+    };
+  auto planned = plan::planPath(*world, start, goal, options);
   if (!planned) return fail(planned.error());
   const plan::PlannedPath& p = *planned;
   if (!p.found) {
@@ -105,6 +111,7 @@ void registerPlanCommands(CLI::App& app, Dispatcher& dispatcher) {
   c->add_option("--range", a->options.range, "RRT-Connect's longest step (m)")->capture_default_str();
   c->add_option("--svg", a->svg, "Draw the world, RRT-Connect's path and the shortened one");
   c->add_flag("--json", a->json, "Print a JSON summary on stdout");
+  c->add_flag("-q,--quiet", a->quiet, "No progress lines on stderr (a long search reports every tenth of its budget)");
   dispatcher.bind(c, [a] { return runPlan(*a); });
 }
 

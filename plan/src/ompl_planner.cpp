@@ -2,6 +2,7 @@
 // includes OMPL. Determinism: OMPL's own generators are never used for sampling (the state space's
 // sampler draws from a seeded PCG32), neighbours are found by a linear scan (OMPL's default GNAT
 // picks random pivots), and the termination condition counts iterations instead of reading a clock.
+#include <algorithm>
 #include <limits>
 #include <memory>
 
@@ -96,9 +97,11 @@ std::vector<sim::Vec2> rrtConnect(const FreeSpace& space, sim::Vec2 start, sim::
   planner->setup();
 
   int count = 0;
-  const int budget = options.max_iterations;
-  const ob::PlannerStatus status = planner->solve(ob::PlannerTerminationCondition([&count, budget] {
-    return ++count > budget;
+  const int budget = options.max_iterations, tenth = std::max(1, budget / 10);
+  const ob::PlannerStatus status = planner->solve(ob::PlannerTerminationCondition([&count, budget, tenth, &options] {
+    ++count;
+    if (options.progress && count <= budget && (count % tenth == 0 || count == budget)) options.progress(count, budget);
+    return count > budget;
   }));
   iterations = std::min(count, budget);
   std::vector<sim::Vec2> path;

@@ -113,11 +113,34 @@ TEST(Planner, NoPathInsideARingIsNotFound) {
   }
   PlanOptions o;
   o.max_iterations = 2000;
+  std::vector<int> reported;
+  o.progress = [&reported](int done, int budget) {
+    EXPECT_EQ(budget, 2000);
+    reported.push_back(done);
+  };
   auto p = planPath(ring, {20, 20}, {3, 3}, o);
   ASSERT_TRUE(p.ok()) << p.error().message;
   EXPECT_FALSE(p->found);
   EXPECT_EQ(p->iterations, 2000);
   EXPECT_TRUE(p->waypoints.empty());
+  // Every tenth of the budget, the last at the budget itself.
+  std::vector<int> tenths;
+  for (int k = 1; k <= 10; ++k) tenths.push_back(200 * k);
+  EXPECT_EQ(reported, tenths);
+
+  // A path found at once reports nothing, and the progress callback does not change the path.
+  sim::World open;
+  open.has_area = true;
+  open.width = 50;
+  open.height = 30;
+  reported.clear();
+  auto quick = planPath(open, {2, 2}, {48, 28}, o);
+  ASSERT_TRUE(quick.ok() && quick->found);
+  EXPECT_TRUE(reported.empty());
+  o.progress = nullptr;
+  auto silent = planPath(open, {2, 2}, {48, 28}, o);
+  ASSERT_TRUE(silent.ok() && silent->found);
+  EXPECT_EQ(quick->raw, silent->raw);
 }
 
 TEST(Planner, TheWaypointMissionCrossesADenseFieldGoToAloneDoesNot) {

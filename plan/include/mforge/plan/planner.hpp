@@ -10,6 +10,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,9 @@ struct PlanOptions {
   int max_iterations = 100000; // RRT-Connect's iterations before it gives up (no wall-clock limit)
   double resolution = 0.05;    // m between the checked points of a segment
   double range = 5.0;          // m: RRT-Connect's longest extension step
+  // Called after every tenth of max_iterations with the iterations done so far, while no path is
+  // found (a plan found early reports nothing). Only reports: the path does not depend on it.
+  std::function<void(int done, int budget)> progress;
   // kUsage error naming the bad option, or success.
   Expected<void> validate() const;
 };
