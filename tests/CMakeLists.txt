@@ -31,3 +31,7 @@ add_dependencies(experiment_cli_tests mforge)
 # The main job as an oracle: the room-clearing mission (POMDP -> policy graph -> cdlgen CDL) runs in
 # worlds whose sound sources match the model's microphone, and reports as often as the model predicts.
 mforge_add_test(room_clearing_tests SOURCES room_clearing_test.cpp DEPS mforge::cdlgen mforge::pomdp mforge::sim)
+
+# Mutated inputs through the readers without a mutation test of their own (reader_mutation_test.cpp).
+mforge_add_test(reader_mutation_tests SOURCES reader_mutation_test.cpp
+                DEPS mforge::cdlgen mforge::pomdp mforge::rltrain mforge::sim mforge::support)

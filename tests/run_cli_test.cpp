@@ -456,7 +456,7 @@ TEST(RunCliEpisodes, CasesOutRefusesTwoCbrRobotsBeforeRunning) {
   const std::string base = "run " + mission + " --world " + field + " --max-steps 20 --cbr-learn --cases " +
                            std::string(MFORGE_SHARED_DIR) + "/missionlab/demos/mars_demos/cbr_behavioral_select.cases ";
   const std::string out = prefix + "_out.json", log = prefix + ".jsonl", io = prefix + "_io";
-  for (const std::string& f : {out, log, io}) std::remove(f.c_str());
+  for (const std::string& f : {out, log, io}) std::filesystem::remove_all(f);
   // --record-io's file is written as soon as the run ends, before anything else is checked.
   RunCmd refused = runMforge(base + "--cases-out " + out + " --log " + log + " --record-io " + io, /*capture_stderr=*/true);
   EXPECT_EQ(refused.code, 2) << refused.out;

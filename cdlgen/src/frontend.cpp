@@ -9,13 +9,9 @@ namespace {
 
 Expected<File> parseWith(std::string_view text, const std::string& path, const LibraryOptions& libraries,
                          SymbolTable& symbols, std::vector<Warning>* warnings, std::vector<std::string>* loaded) {
-  std::string arch = findBoundArch(text);
-  auto libs = loadLibraries(libraries, arch, warnings, loaded);
-  if (!libs) {
-    Error e = libs.error();
-    if (e.where.file.empty()) e.where.file = path;
-    return e;
-  }
+  const BoundArch arch = findBoundArch(text);
+  auto libs = loadLibraries(libraries, arch.name, warnings, loaded);
+  if (!libs) return placeLibraryError(libs.error(), arch, path);
   symbols = std::move(libs.value());
   symbols.setArch("");
   symbols.setLibrary("mission");

@@ -635,18 +635,46 @@ Expected<File> parseFile(std::string_view text, const std::string& path, SymbolT
   }
 }
 
-std::string findBoundArch(std::string_view text) {
-  auto tokens = lex(text, "");
-  if (!tokens) return "";
-  const std::vector<Token>& t = tokens.value();
+namespace {
+// The first `bindArch A.B...` among `tokens`.
+bool boundArchIn(const std::vector<Token>& t, BoundArch& out) {
   for (std::size_t i = 0; i + 1 < t.size(); ++i) {
     if (!t[i].keyword("bindArch") || t[i + 1].kind != Tok::kIdent) continue;
-    std::string a = t[i + 1].text;
+    out.name = t[i + 1].text;
+    out.where = t[i + 1].where;
     for (std::size_t j = i + 2; j + 1 < t.size() && t[j].punct('.') && t[j + 1].kind == Tok::kIdent; j += 2)
-      a += "." + t[j + 1].text;
-    return a;
+      out.name += "." + t[j + 1].text;
+    return true;
   }
-  return "";
+  return false;
+}
+}  // namespace
+
+BoundArch findBoundArch(std::string_view text) {
+  // `bindArch` comes first in every mission: lex only up to the ';' after the first occurrence of the
+  // word, and the whole file when that prefix does not settle it (a `bindArch` inside a comment, say).
+  BoundArch arch;
+  std::size_t at = std::string_view::npos;
+  for (std::size_t i = 0; i + 8 <= text.size() && at == std::string_view::npos; ++i) {
+    bool match = true;
+    for (std::size_t k = 0; k < 8 && match; ++k) match = (text[i + k] | 0x20) == "bindarch"[k];
+    if (match) at = i;
+  }
+  if (at == std::string_view::npos) return arch;
+  if (const std::size_t semi = text.find(';', at); semi != std::string_view::npos)
+    if (auto prefix = lex(text.substr(0, semi + 1), ""); prefix && boundArchIn(prefix.value(), arch)) return arch;
+  if (auto tokens = lex(text, ""); tokens) boundArchIn(tokens.value(), arch);
+  return arch;
+}
+
+Error placeLibraryError(Error error, const BoundArch& arch, const std::string& path) {
+  if (error.code == ErrorCode::kBadInput && error.where.file.empty() && !arch.name.empty()) {
+    error.where = arch.where;
+    error.where.file = path;
+  } else if (error.where.file.empty()) {
+    error.where.file = path;
+  }
+  return error;
 }
 
 }  // namespace mforge::cdl

@@ -3,6 +3,7 @@
 
 #include "mforge/cdlgen/lexer.hpp"
 #include "mforge/cdlgen/library.hpp"
+#include "mforge/cdlgen/frontend.hpp"
 #include "mforge/cdlgen/parser.hpp"
 
 namespace mforge::cdl {
@@ -163,8 +164,22 @@ TEST(Parser, NamesResolveAgainstTheSymbolTable) {
 }
 
 TEST(Parser, FindBoundArch) {
-  EXPECT_EQ(findBoundArch("/* bindArch X; */\nbindArch AuRA.naval;"), "AuRA.naval");
-  EXPECT_EQ(findBoundArch("GoTo"), "");
+  const BoundArch naval = findBoundArch("/* bindArch X; */\nbindArch AuRA.naval;");
+  EXPECT_EQ(naval.name, "AuRA.naval");
+  EXPECT_EQ(naval.where.line, 2);
+  EXPECT_EQ(naval.where.col, 10);
+  EXPECT_EQ(findBoundArch("GoTo").name, "");
+  EXPECT_EQ(findBoundArch("bindArch AuRA;").name, "AuRA");
+  EXPECT_EQ(findBoundArch("/* bindarch */ bindArch").name, "");  // no name: binds none
+}
+
+// An architecture no library defines is an error at the mission's bindArch name.
+TEST(Parser, UnknownArchitectureIsPlacedAtItsName) {
+  auto m = parseMissionText("/* x */\n  bindArch Mars.Rover;\n", "u.cdl");
+  ASSERT_FALSE(m.ok());
+  EXPECT_EQ(m.error().code, ErrorCode::kBadInput);
+  EXPECT_EQ(m.error().where.str(), "u.cdl:2:12") << m.error().str();
+  EXPECT_NE(m.error().message.find("unknown architecture 'Mars.Rover'"), std::string::npos) << m.error().str();
 }
 
 }  // namespace

@@ -182,6 +182,10 @@ struct NameSet {
   bool by_count = false;  // declared as `states: N`
   std::vector<std::string> names;
   std::unordered_map<std::string_view, int> index;  // keys view the source text
+  Token declared;              // the `states:` keyword
+  std::vector<Token> name_at;  // where each name is declared (empty when by_count)
+  // Where element i was declared: its name, or the keyword of a counted set.
+  const Token& where(int i) const { return by_count ? declared : name_at[static_cast<std::size_t>(i)]; }
 };
 
 class CassandraParser {
@@ -309,6 +313,7 @@ class CassandraParser {
     const std::size_t limit = k == Kind::kState    ? kMaxStates
                               : k == Kind::kAction ? kMaxActions
                                                    : kMaxObservations;
+    set.declared = kw;
     const Token& first = peek();
     if (first.text.empty()) fail(first, fmt::format("unexpected end of input after '{}:'", kw.text));
     if (isAllDigits(first.text)) {
@@ -334,6 +339,7 @@ class CassandraParser {
       auto [it, inserted] = set.index.emplace(t.text, static_cast<int>(set.names.size()));
       if (!inserted) fail(t, fmt::format("duplicate {} name '{}'", kindName(k), t.text));
       set.names.emplace_back(t.text);
+      set.name_at.push_back(t);
     }
     if (set.names.empty()) fail(peek(), fmt::format("expected a count or names after '{}:', got {}", kw.text, describe(peek())));
     set.count = static_cast<int>(set.names.size());
@@ -695,8 +701,13 @@ class CassandraParser {
         std::string msg = fmt::format("{}: action '{}', state '{}': row sums to {:.6g}, not 1", which,
                                       action_names[static_cast<std::size_t>(a)],
                                       state_names[static_cast<std::size_t>(s)], sum);
-        if (line == 0) msg += fmt::format(" (no {}: statement sets this row)", which);
-        else msg += " (last set here)";
+        if (line == 0) {
+          msg += fmt::format(" (no {}: statement sets this row; the state is declared here)", which);
+          line = states_.where(s).line;
+          col = states_.where(s).col;
+        } else {
+          msg += " (last set here)";
+        }
         throw InputError{badInput(SourceLocation{file_, line, col}, std::move(msg))};
       }
     }

@@ -120,12 +120,12 @@ TEST(CassandraCorpus, InvalidFilesAreRejectedWithAPlace) {
   };
   // Expected places read off the files: parr95 line 12 is the second `start`; pomdp-ex line 11
   // names an undefined state; ejs7's `O : 1` block starts at line 21; mini-hall2 never sets
-  // T for state 12 (no line: the message names action and state).
+  // T for state 12 (the place is its `states: 13` on line 11, the message names action and state).
   const Case cases[] = {
       {"parr95.95.pomdp", "duplicate 'start'", 12},
       {"pomdp-ex.pomdp", "undefined state 'second-state'", 11},
       {"ejs7.POMDP", "O: action '1', state '1': row sums to 1.1", 21},
-      {"mini-hall2.pomdp", "T: action '0', state '12': row sums to 0", 0},
+      {"mini-hall2.pomdp", "T: action '0', state '12': row sums to 0", 11},
   };
   if (filesIn(kInvalidDir).empty()) GTEST_SKIP() << "no corpus at " << kInvalidDir;
   for (const auto& c : cases) {

@@ -103,9 +103,14 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(CassandraMalformedRows, UntouchedRowNamesActionAndState) {
   auto m = readCassandra(kPre + "T: 0 : 0 : 0 1.0\nO: 0 uniform\n", "bad.pomdp");
   ASSERT_FALSE(m.ok());
-  EXPECT_EQ(m.error().where.file, "bad.pomdp");
-  EXPECT_EQ(m.error().where.line, 0);
+  // No statement touched the row: the place is where the state is declared (here `states: 2`).
+  EXPECT_EQ(m.error().where.str(), "bad.pomdp:3:1");
   EXPECT_NE(m.error().message.find("T: action '0', state '1': row sums to 0"), std::string::npos) << m.error().str();
+  // A named state: its name in `states:`.
+  auto named = readCassandra(kNamed + "T: go : a : a 1.0\nO: go uniform\n", "named.pomdp");
+  ASSERT_FALSE(named.ok());
+  EXPECT_EQ(named.error().where.str(), "named.pomdp:2:11") << named.error().str();
+  EXPECT_NE(named.error().message.find("state 'b': row sums to 0"), std::string::npos) << named.error().str();
 }
 
 // ----- POMDPX -----

@@ -24,44 +24,12 @@ Diagnostic fromError(const char* code, const Error& e, const std::string& path) 
   return d;
 }
 
-// The architecture the mission binds. cdl::findBoundArch lexes the whole file; `bindArch` comes
-// first in every mission, so lex only up to the `;` after its first occurrence, and fall back to
-// the full scan when that prefix does not settle it (a `bindArch` inside a comment, say).
-std::string boundArch(std::string_view text) {
-  std::size_t at = std::string_view::npos;
-  for (std::size_t i = 0; i + 8 <= text.size(); ++i) {
-    if ((text[i] | 0x20) != 'b') continue;
-    bool match = true;
-    for (std::size_t k = 0; k < 8 && match; ++k) match = (text[i + k] | 0x20) == "bindarch"[k];
-    if (match) {
-      at = i;
-      break;
-    }
-  }
-  if (at != std::string_view::npos) {
-    std::size_t semi = text.find(';', at);
-    if (semi != std::string_view::npos) {
-      auto tokens = cdl::lex(text.substr(0, semi + 1), "");
-      if (tokens) {
-        const std::vector<cdl::Token>& t = tokens.value();
-        for (std::size_t i = 0; i + 1 < t.size(); ++i) {
-          if (!t[i].keyword("bindArch") || t[i + 1].kind != cdl::Tok::kIdent) continue;
-          std::string a = t[i + 1].text;
-          for (std::size_t j = i + 2; j + 1 < t.size() && t[j].punct('.') && t[j + 1].kind == cdl::Tok::kIdent; j += 2)
-            a += "." + t[j + 1].text;
-          return a;
-        }
-      }
-    }
-  }
-  return cdl::findBoundArch(text);
-}
-
 // Loads the libraries for the mission's architecture into a symbol table ready to parse it.
-Expected<cdl::SymbolTable> libraries(std::string_view text, const VerifyRequest& request,
+Expected<cdl::SymbolTable> libraries(std::string_view text, const std::string& path, const VerifyRequest& request,
                                      std::vector<cdl::Warning>* warnings) {
-  auto libs = cdl::loadLibraries(request.libraries, boundArch(text), warnings);
-  if (!libs) return libs.error();
+  const cdl::BoundArch arch = cdl::findBoundArch(text);
+  auto libs = cdl::loadLibraries(request.libraries, arch.name, warnings);
+  if (!libs) return cdl::placeLibraryError(libs.error(), arch, path);
   cdl::SymbolTable symbols = std::move(libs.value());
   symbols.setArch("");
   symbols.setLibrary("mission");
@@ -88,7 +56,7 @@ Expected<VerifyResult> verifyText(std::string_view text, const std::string& path
     return std::move(result);
   };
 
-  auto symbols = libraries(text, request, &warnings);
+  auto symbols = libraries(text, path, request, &warnings);
   if (!symbols) {
     if (symbols.error().code == ErrorCode::kIo || symbols.error().code == ErrorCode::kInternal) return symbols.error();
     result.diagnostics.push_back(fromError("library-error", symbols.error(), path));
@@ -108,7 +76,7 @@ Expected<VerifyResult> verifyText(std::string_view text, const std::string& path
     // lowering can keep unknown states and triggers and verify can report every one of them.
     name_error = e;
     warnings.clear();
-    symbols = libraries(text, request, &warnings);
+    symbols = libraries(text, path, request, &warnings);
     if (!symbols) return symbols.error();
     cdl::ParseOptions po;
     po.resolve_names = false;

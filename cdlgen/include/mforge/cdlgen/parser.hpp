@@ -29,8 +29,17 @@ struct ParseOptions {
 Expected<File> parseFile(std::string_view text, const std::string& path, SymbolTable& symbols,
                          std::vector<Warning>* warnings = nullptr, const ParseOptions& options = {});
 
-// The architecture a mission binds (its first `bindArch X;`), or "" when it binds none. Used to pick
-// the libraries to load before the mission is parsed.
-std::string findBoundArch(std::string_view text);
+// The architecture a mission binds (its first `bindArch X;`): the name, "" when it binds none, and
+// where the name starts (line and column; the file is left to the caller). Used to pick the libraries
+// to load before the mission is parsed, and to place an unknown architecture's error.
+struct BoundArch {
+  std::string name;
+  SourceLocation where;
+};
+BoundArch findBoundArch(std::string_view text);
+
+// `error` from loading the libraries of `arch`, placed at the mission's `bindArch` name in `path`
+// when it has no place of its own (an unknown architecture).
+Error placeLibraryError(Error error, const BoundArch& arch, const std::string& path);
 
 }  // namespace mforge::cdl
