@@ -33,6 +33,7 @@ mforge_add_library(experiments
   SOURCES
     src/report.cpp
     src/svg_plot.cpp
+    src/log_plot.cpp
     src/pomdp_cost.cpp
     src/lm.cpp
     src/qlearn.cpp

@@ -1,4 +1,4 @@
-// End-to-end tests of `mforge sim field | show | info`: exit codes, --json keys, determinism.
+// End-to-end tests of `mforge sim field | show | info | plot-log`: exit codes, --json keys, determinism.
 #include <gtest/gtest.h>
 
 #include <sys/wait.h>
@@ -62,3 +62,69 @@ TEST(SimCli, ExitCodes) {
 }
 
 }  // namespace
+
+// `sim plot-log`: one panel per kind of data the robot's records carry (the goal distance, the
+// assemblage running, learning momentum's three, the CBR selector's three, QLEARN's two), the same
+// bytes for the same log, and the reader's and the options' errors.
+TEST(SimCliPlotLog, PanelsFollowTheLogsDataAndAreDeterministic) {
+  const std::string field = simTmp("plot_field.ovl"), lm_log = simTmp("plot_lm.jsonl"), cbr_log = simTmp("plot_cbr.jsonl");
+  ASSERT_EQ(runSim("field --density 0.15 --size 60x40 --seed 5 --start 5,20 --goal 55,20 -o " + field).code, 0);
+  const std::string missions = std::string(MFORGE_SOURCE_DIR) + "/bench/missions/";
+  ASSERT_EQ(mforge::testing::runMforge("run " + missions + "goto_lm.cdl --world " + field +
+                                       " --start 5,20 --max-steps 150 --log " + lm_log).code, 0);
+  ASSERT_EQ(mforge::testing::runMforge("run " + missions + "goto_cbr.cdl --world " + field + " --start 5,20 --cases " +
+                                       std::string(MFORGE_SHARED_DIR) +
+                                       "/missionlab/demos/mars_demos/cbr_behavioral_select.cases --max-steps 150 --log " +
+                                       cbr_log).code, 0);
+  const std::string a = simTmp("plot_a.svg"), b = simTmp("plot_b.svg");
+  SimCmd lm = runSim("plot-log " + lm_log + " -o " + a + " --json");
+  ASSERT_EQ(lm.code, 0) << lm.out;
+  auto j = nlohmann::json::parse(lm.out.substr(lm.out.find('{')));
+  EXPECT_EQ(j["robot"], "fieldRobot");
+  EXPECT_EQ(j["steps"], 150);
+  ASSERT_EQ(j["panels"].size(), 5u);  // goal distance, the assemblage running, three of learning momentum
+  EXPECT_EQ(j["panels"][2], "Learning momentum: gains");
+  const std::string svg = slurpFile(a);
+  std::size_t nested = 0;
+  for (std::size_t at = svg.find("<svg "); at != std::string::npos; at = svg.find("<svg ", at + 1)) ++nested;
+  EXPECT_EQ(nested, 6u);  // the picture and its five panels
+  EXPECT_EQ(svg.find("CBR:"), std::string::npos);
+  ASSERT_EQ(runSim("plot-log " + lm_log + " -o " + b).code, 0);
+  EXPECT_EQ(slurpFile(b), svg);
+
+  SimCmd cbr = runSim("plot-log " + cbr_log + " -o " + b + " --json");
+  ASSERT_EQ(cbr.code, 0) << cbr.out;
+  auto jc = nlohmann::json::parse(cbr.out.substr(cbr.out.find('{')));
+  ASSERT_EQ(jc["panels"].size(), 5u);
+  EXPECT_EQ(jc["panels"][2], "CBR: the case applied");
+  EXPECT_EQ(slurpFile(b).find("Learning momentum"), std::string::npos);
+
+  // A QLEARN robot: the assemblage its FSA runs, the one QLEARN chose, and the decisions' rewards.
+  const std::string q_log = simTmp("plot_q.jsonl");
+  ASSERT_EQ(mforge::testing::runMforge("run " + std::string(MFORGE_SOURCE_DIR) + "/examples/intercept/intercept_qlearn.cdl"
+                                       " --world " + std::string(MFORGE_SOURCE_DIR) + "/examples/intercept/intercept.ovl"
+                                       " --max-steps 200 --log " + q_log).code, 0);
+  SimCmd q = runSim("plot-log " + q_log + " -o " + b + " --json");
+  ASSERT_EQ(q.code, 0) << q.out;
+  auto jq = nlohmann::json::parse(q.out.substr(q.out.find('{')));
+  ASSERT_EQ(jq["panels"].size(), 3u);
+  EXPECT_EQ(jq["panels"][1], "QLEARN: the assemblage chosen (one lane each)");
+  EXPECT_NE(slurpFile(b).find("Intercept"), std::string::npos);  // a lane named by the header's assemblages
+
+  // Thinning: 150 records drawn with at most 10 points per line.
+  SimCmd thin = runSim("plot-log " + lm_log + " -o " + b + " --max-points 10 --json");
+  ASSERT_EQ(thin.code, 0) << thin.out;
+  EXPECT_NE(thin.out.find("one record in 15"), std::string::npos) << thin.out;
+
+  EXPECT_EQ(runSim("plot-log " + lm_log + " -o " + b + " --robot nobody").code, 2);
+  EXPECT_EQ(runSim("plot-log " + lm_log + " -o " + b + " --max-points 1").code, 2);
+  // A log cut inside a record is bad input at its place.
+  const std::string cut = simTmp("plot_cut.jsonl");
+  {
+    const std::string text = slurpFile(lm_log);
+    std::ofstream(cut, std::ios::binary) << text.substr(0, text.find('\n', text.size() / 2) + 40);
+  }
+  SimCmd bad = runSim("plot-log " + cut + " -o " + b);
+  EXPECT_EQ(bad.code, 3) << bad.out;
+  EXPECT_NE(bad.out.find(cut + ":"), std::string::npos) << bad.out;
+}

@@ -1,5 +1,5 @@
-// mforge sim field | show | info: random obstacle fields, SVG drawings and summaries of worlds
-// (docs/sim.md, docs/formats/world.md).
+// mforge sim field | show | info | plot-log: random obstacle fields, SVG drawings and summaries of
+// worlds, and pictures of run logs (docs/sim.md, docs/formats/world.md).
 #include <chrono>
 #include <cstdio>
 #include <memory>
@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
+#include "mforge/experiments/log_plot.hpp"
 #include "mforge/sim/field.hpp"
 #include "mforge/sim/geometry.hpp"
 #include "mforge/sim/svg.hpp"
@@ -112,6 +113,31 @@ int runShow(const ShowArgs& a) {
   return kExitOk;
 }
 
+struct PlotLogArgs {
+  std::string log;
+  std::string out;
+  experiments::LogPlotOptions options;
+  bool json = false;
+};
+
+int runPlotLog(const PlotLogArgs& a) {
+  auto plot = experiments::plotRunLog(a.log, a.options);
+  if (!plot) return fail(plot.error());
+  if (auto w = writeArtifact(a.out, plot->svg, {a.log}); !w) return fail(w.error());
+  if (a.json) {
+    nlohmann::ordered_json j;
+    j["svg"] = a.out;
+    j["robot"] = plot->robot;
+    j["steps"] = plot->steps;
+    j["panels"] = plot->panels;
+    printJson(j);
+  } else {
+    std::fprintf(stderr, "%s: robot %s, %lld step record(s), %zu panel(s)\n", a.out.c_str(), plot->robot.c_str(),
+                 static_cast<long long>(plot->steps), plot->panels.size());
+  }
+  return kExitOk;
+}
+
 struct InfoArgs {
   std::string world;
   bool json = false;
@@ -162,7 +188,7 @@ Expected<sim::World> loadWorld(const std::string& path) {
 }
 
 void registerSimCommands(CLI::App& app, Dispatcher& dispatcher) {
-  auto* sim = app.add_subcommand("sim", "Simulator worlds: random obstacle fields, drawings, summaries");
+  auto* sim = app.add_subcommand("sim", "Simulator worlds and run logs: random obstacle fields, drawings, summaries, log plots");
   sim->require_subcommand(1);
 
   auto field = std::make_shared<FieldArgs>();
@@ -196,6 +222,17 @@ void registerSimCommands(CLI::App& app, Dispatcher& dispatcher) {
   c_info->add_option("WORLD", info->world, "World .ovl")->required();
   c_info->add_flag("--json", info->json, "Print one JSON object");
   dispatcher.bind(c_info, [info] { return runInfo(*info); });
+
+  auto plot = std::make_shared<PlotLogArgs>();
+  auto* c_plot = sim->add_subcommand("plot-log", "Draw one robot's run log over time as SVG: distance to the goal, "
+                                                 "learning momentum's parameters and situation, the CBR case and its outputs");
+  c_plot->add_option("LOG", plot->log, "Run log (.jsonl, mforge run --log)")->required();
+  c_plot->add_option("-o,--output", plot->out, "Output .svg")->required();
+  c_plot->add_option("--robot", plot->options.robot, "Robot name (default: the log's first robot)");
+  c_plot->add_option("--max-points", plot->options.max_points, "Points per line at most (a longer log is thinned evenly)")
+      ->capture_default_str();
+  c_plot->add_flag("--json", plot->json, "Print a JSON summary on stdout");
+  dispatcher.bind(c_plot, [plot] { return runPlotLog(*plot); });
 }
 
 }  // namespace mforge::cli

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
 #include <fmt/format.h>
@@ -248,6 +249,31 @@ std::string renderBarChart(const BarChart& chart) {
   for (std::size_t k = 0; k < chart.series.size(); ++k) entries.push_back({chart.series[k], colour(static_cast<int>(k)), false, true});
   s += legend(f, entries);
   return s + "</svg>\n";
+}
+
+namespace {
+// The value of the first `name="..."` attribute of `svg` as a number (0 when absent).
+double attribute(const std::string& svg, const std::string& name) {
+  const std::string key = " " + name + "=\"";
+  const std::size_t at = svg.find(key);
+  return at == std::string::npos ? 0.0 : std::atof(svg.c_str() + at + key.size());
+}
+}  // namespace
+
+std::string stackPictures(const std::vector<std::string>& pictures) {
+  double width = 0, height = 0;
+  for (const std::string& p : pictures) width = std::max(width, attribute(p, "width"));
+  std::string body;
+  for (const std::string& p : pictures) {
+    const std::size_t at = p.find("<svg ");
+    if (at == std::string::npos) continue;
+    body += p.substr(0, at) + fmt::format("<svg x=\"0\" y=\"{}\" ", num(height)) + p.substr(at + 5);
+    if (body.back() != '\n') body += '\n';
+    height += attribute(p, "height");
+  }
+  return fmt::format("<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{0}\" height=\"{1}\" viewBox=\"0 0 {0} {1}\">\n"
+                     "<rect x=\"0\" y=\"0\" width=\"{0}\" height=\"{1}\" fill=\"white\"/>\n{2}</svg>\n",
+                     num(width), num(height), body);
 }
 
 }  // namespace mforge::experiments

@@ -43,6 +43,10 @@ struct BarChart {
 std::string renderLinePlot(const LinePlot& plot);
 std::string renderBarChart(const BarChart& chart);
 
+// Pictures from renderLinePlot / renderBarChart stacked top to bottom into one SVG, each kept whole
+// as a nested <svg>; as wide as the widest.
+std::string stackPictures(const std::vector<std::string>& pictures);
+
 // Tick positions covering [lo, hi] with about `target` steps of 1, 2 or 5 × 10^k (exposed for tests).
 std::vector<double> niceTicks(double lo, double hi, int target = 6);
 
