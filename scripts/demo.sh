@@ -106,8 +106,9 @@ echo "== GoTo (static gains) and GoTo_CBR (docs/results/cbr-library.json) on a r
 "$MFORGE" run bench/missions/goto.cdl --world "$OUT/field.ovl" --seed 1 --max-steps 3000 \
   --svg "$OUT/field_goto.svg" 2>&1 | sed -n '1,1p'
 "$MFORGE" run bench/missions/goto_cbr.cdl --world "$OUT/field.ovl" --seed 1 --max-steps 3000 \
-  --cases docs/results/cbr-library.json --svg "$OUT/field_cbr.svg" 2>&1 | sed -n '1,1p'
-echo "pictures: $OUT/field_goto.svg, $OUT/field_cbr.svg"
+  --cases docs/results/cbr-library.json --svg "$OUT/field_cbr.svg" --log "$OUT/field_cbr.jsonl" 2>&1 | sed -n '1,1p'
+"$MFORGE" sim plot-log "$OUT/field_cbr.jsonl" -o "$OUT/field_cbr_log.svg"
+echo "pictures: $OUT/field_goto.svg, $OUT/field_cbr.svg (the paths), $OUT/field_cbr_log.svg (the cases over time)"
 echo
 echo "== GoTo_CBR learning online over 5 episodes (--cbr-learn, the library carried and saved)"
 "$MFORGE" run bench/missions/goto_cbr.cdl --world "$OUT/field.ovl" --seed 1 --max-steps 3000 --episodes 5 \
