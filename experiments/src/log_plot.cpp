@@ -87,11 +87,9 @@ void keep(const sim::RunLogStep& s, Columns& c) {
   c.cbr_obstacle.push_back(s.cbr ? s.cbr->outputs[3] : kNan);
   c.cbr_sphere.push_back(s.cbr ? s.cbr->outputs[4] : kNan);
   c.lane.push_back(s.fsas.empty() || s.fsas.front().task.empty() ? kNan : laneOf(s.fsas.front().task, c.lane_names));
-  c.any_q = c.any_q || !s.q.empty();
   c.q_reward.push_back(s.q.empty() ? kNan : s.q.back().reward);
   c.choice.push_back(c.current_choice);
 }
-
 
 LineSeries line(const std::string& name, const std::vector<double>& x, const std::vector<double>& y) {
   LineSeries s;
@@ -172,13 +170,15 @@ Expected<LogPlot> plotRunLog(const std::string& log_path, const LogPlotOptions& 
     if (!*more) break;
     if (step.robot != robot) continue;
     // The choice is followed through every record, so thinning does not lose a decision's effect.
-    if (!step.q.empty()) c.current_choice = laneOf(choiceName(info, step.q.back()), c.choice_names);
+    if (!step.q.empty()) {
+      c.any_q = true;
+      c.current_choice = laneOf(choiceName(info, step.q.back()), c.choice_names);
+    }
     if (seen++ % stride == 0 || seen == out.steps) keep(step, c);
   }
 
   std::vector<LinePlot> panels;
-  const std::string who = fmt::format("{}{}", out.robot, stride > 1 ? fmt::format(" (one record in {})", stride) : "");
-  if (c.any_goal) panels.push_back(panel("Distance to the goal: " + who, "m", {line("to the goal", c.step, c.goal_distance)}));
+  if (c.any_goal) panels.push_back(panel("Distance to the goal", "m", {line("to the goal", c.step, c.goal_distance)}));
   if (!c.lane_names.empty())
     panels.push_back(panel("The assemblage running (one lane each)", "lane", lanes(c.lane_names, c.step, c.lane)));
   if (c.any_lm) {
@@ -207,8 +207,11 @@ Expected<LogPlot> plotRunLog(const std::string& log_path, const LogPlotOptions& 
   }
   if (panels.empty())
     return Error{ErrorCode::kBadInput,
-                 fmt::format("robot '{}' has no record with a goal, a running assemblage, learning momentum, CBR or QLEARN to draw", out.robot),
+                 fmt::format("robot '{}' has no record with a goal, a running assemblage, learning momentum, CBR or "
+                             "QLEARN to draw", out.robot),
                  {log_path, 1, 1}};
+  // The top panel names the robot and the thinning.
+  panels.front().title += fmt::format(" (robot {}{})", out.robot, stride > 1 ? fmt::format(", one record in {}", stride) : "");
   std::vector<std::string> pictures;
   for (const LinePlot& p : panels) {
     out.panels.push_back(p.title);

@@ -128,19 +128,24 @@ TEST(Planner, NoPathInsideARingIsNotFound) {
   for (int k = 1; k <= 10; ++k) tenths.push_back(200 * k);
   EXPECT_EQ(reported, tenths);
 
-  // A path found at once reports nothing, and the progress callback does not change the path.
-  sim::World open;
-  open.has_area = true;
-  open.width = 50;
-  open.height = 30;
+  // A path RRT-Connect finds within the first tenth reports nothing, and the progress callback does
+  // not change the path. (One disc on the straight line, so the planner runs.)
+  sim::World one;
+  one.has_area = true;
+  one.width = 50;
+  one.height = 30;
+  one.obstacles.push_back(sim::Obstacle{{25, 15}, 3.0, {}});
   reported.clear();
-  auto quick = planPath(open, {2, 2}, {48, 28}, o);
+  auto quick = planPath(one, {2, 15}, {48, 15}, o);
   ASSERT_TRUE(quick.ok() && quick->found);
+  ASSERT_GT(quick->iterations, 0);
+  ASSERT_LT(quick->iterations, 200);
   EXPECT_TRUE(reported.empty());
   o.progress = nullptr;
-  auto silent = planPath(open, {2, 2}, {48, 28}, o);
+  auto silent = planPath(one, {2, 15}, {48, 15}, o);
   ASSERT_TRUE(silent.ok() && silent->found);
   EXPECT_EQ(quick->raw, silent->raw);
+  EXPECT_GT(quick->raw.size(), 2u);
 }
 
 TEST(Planner, TheWaypointMissionCrossesADenseFieldGoToAloneDoesNot) {
