@@ -33,6 +33,8 @@ function(mforge_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  # tests/: the test-only helpers every suite may share (mutation.hpp, cli_support.hpp).
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_compile_definitions(${name} PRIVATE
     MFORGE_SHARED_DIR="${MFORGE_SHARED_DIR}"
     MFORGE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "mforge/runtime/line_protocol.hpp"
+#include "mutation.hpp"
 
 namespace rt = mforge::runtime;
 namespace lp = mforge::runtime::lp;
@@ -55,6 +56,24 @@ double anyDouble(std::mt19937_64& rng) {
     case 2: return static_cast<double>(static_cast<int>(rng() % 2001) - 1000) / 10.0;
     default: return (rng() % 2) ? 0.0 : -0.0;
   }
+}
+
+rt::Command randomCommand(std::mt19937_64& rng) {
+  rt::Command c;
+  c.velocity = rt::Vec2(anyDouble(rng), anyDouble(rng));
+  c.safe_stop = rng() % 3 == 0;
+  c.reason = c.safe_stop ? static_cast<rt::SafeStopReason>(rng() % 10) : rt::SafeStopReason::kNone;
+  c.halted = rng() % 2 == 0;
+  c.pantilt_valid = rng() % 2 == 0;
+  c.pan_deg = anyDouble(rng);
+  c.tilt_deg = anyDouble(rng);
+  c.num_events = static_cast<int>(rng() % (rt::kMaxEvents + 1));
+  for (int i = 0; i < c.num_events; ++i) {
+    c.events[i].kind = static_cast<rt::EventKind>(rng() % 6);
+    c.events[i].object_id = rng() % 3 == 0 ? rt::kNoId : static_cast<int>(rng() % 100);
+    c.events[i].code = static_cast<int>(rng() % 10);
+  }
+  return c;
 }
 
 std::unique_ptr<rt::SensorFrame> randomFrame(std::mt19937_64& rng) {
@@ -144,20 +163,7 @@ TEST(LineProtocol, FrameRoundTripIsBitExactAndAFixedPoint) {
 TEST(LineProtocol, CommandRoundTripIsAFixedPoint) {
   std::mt19937_64 rng(7);
   for (int trial = 0; trial < 300; ++trial) {
-    rt::Command c;
-    c.velocity = rt::Vec2(anyDouble(rng), anyDouble(rng));
-    c.safe_stop = rng() % 3 == 0;
-    c.reason = c.safe_stop ? static_cast<rt::SafeStopReason>(rng() % 10) : rt::SafeStopReason::kNone;
-    c.halted = rng() % 2 == 0;
-    c.pantilt_valid = rng() % 2 == 0;
-    c.pan_deg = anyDouble(rng);
-    c.tilt_deg = anyDouble(rng);
-    c.num_events = static_cast<int>(rng() % (rt::kMaxEvents + 1));
-    for (int i = 0; i < c.num_events; ++i) {
-      c.events[i].kind = static_cast<rt::EventKind>(rng() % 6);
-      c.events[i].object_id = rng() % 3 == 0 ? rt::kNoId : static_cast<int>(rng() % 100);
-      c.events[i].code = static_cast<int>(rng() % 10);
-    }
+    rt::Command c = randomCommand(rng);
     bool completed = rng() % 2 == 0;
     std::string text = formatCommand(c, completed);
     rt::Command d;
@@ -293,3 +299,44 @@ TEST(LineProtocol, ClassifiesLinesByTheirFirstToken) {
 }
 
 }  // namespace
+
+// Mutated frames and commands (tests/mutation.hpp; MFORGE_MUTATIONS=N for more): a line is parsed or
+// rejected with a column inside it (or just past its end) and a message, and a parsed line formats to
+// a line that parses to the same text again.
+TEST(LineProtocol, MutatedLinesAreParsedOrRejectedWithTheirColumn) {
+  std::mt19937_64 rng(20261214);
+  mforge::testing::Mutator mutate(20261214);
+  const int count = mforge::testing::mutationCount(2000);
+  int parsed = 0, rejected = 0;
+  auto frame = std::make_unique<rt::SensorFrame>(), again = std::make_unique<rt::SensorFrame>();
+  for (int i = 0; i < count; ++i) {
+    const bool is_frame = i % 3 != 0;
+    std::string text;
+    if (is_frame) {
+      text = formatFrame(*randomFrame(rng));
+    } else {
+      text = formatCommand(randomCommand(rng), rng() % 2 == 0);
+    }
+    const std::string m = mutate(text, 1 + i % 4, "0123456789.-+eE naif,;:=SCxyz#\t");
+    lp::ParseError err;
+    rt::Command command, command_again;
+    bool completed = false, completed_again = false;
+    const bool ok = is_frame ? lp::parseFrame(m.data(), m.size(), *frame, err)
+                             : lp::parseCommand(m.data(), m.size(), command, completed, err);
+    if (!ok) {
+      ++rejected;
+      EXPECT_GE(err.col, 1) << m;
+      EXPECT_LE(err.col, static_cast<int>(m.size()) + 1) << m;
+      EXPECT_NE(std::string(err.message), "") << m;
+      continue;
+    }
+    ++parsed;
+    const std::string once = is_frame ? formatFrame(*frame) : formatCommand(command, completed);
+    const bool ok_again = is_frame ? lp::parseFrame(once.data(), once.size(), *again, err)
+                                   : lp::parseCommand(once.data(), once.size(), command_again, completed_again, err);
+    ASSERT_TRUE(ok_again) << err.col << ": " << err.message << "\n" << once;
+    EXPECT_EQ(is_frame ? formatFrame(*again) : formatCommand(command_again, completed_again), once);
+  }
+  EXPECT_GT(rejected, count / 4);
+  EXPECT_GT(parsed, 0);  // a digit for a digit keeps a line valid
+}
