@@ -38,7 +38,9 @@ void addCommon(CLI::App* cmd, CommonArgs& a) {
   cmd->add_option("-o,--output-dir", a.out_dir, "Directory for the CSV, SVG and markdown files")->capture_default_str();
   cmd->add_flag("--json", a.json, "Print the headline figures as one JSON object");
   cmd->add_flag("-q,--quiet", a.quiet, "No progress lines on stderr");
-  cmd->add_option("--seed", a.seed, "Seed of every random choice")->capture_default_str();
+  cmd->add_option("--seed", a.seed, "Seed of every random choice. Fields and runs are numbered seed + offset + index "
+                  "(indices below 100000): seeds 100000 apart share nothing, closer ones share fields")
+      ->capture_default_str();
   cmd->add_option("-j,--jobs", a.jobs, "Threads for the independent runs (0: every hardware thread); the outputs do not "
                   "depend on it")
       ->capture_default_str()
