@@ -114,8 +114,10 @@ std::vector<LineSeries> lanes(const std::vector<std::string>& names, const std::
   return out;
 }
 
-LinePlot panel(const std::string& title, const std::string& y_label, std::vector<LineSeries> series) {
+LinePlot panel(const std::string& title, const std::string& y_label, std::vector<LineSeries> series,
+               bool integer_y = false) {
   LinePlot p;
+  p.integer_y = integer_y;
   p.title = title;
   p.x_label = "step (cycle)";
   p.y_label = y_label;
@@ -180,7 +182,7 @@ Expected<LogPlot> plotRunLog(const std::string& log_path, const LogPlotOptions& 
   std::vector<LinePlot> panels;
   if (c.any_goal) panels.push_back(panel("Distance to the goal", "m", {line("to the goal", c.step, c.goal_distance)}));
   if (!c.lane_names.empty())
-    panels.push_back(panel("The assemblage running (one lane each)", "lane", lanes(c.lane_names, c.step, c.lane)));
+    panels.push_back(panel("The assemblage running (one lane each)", "lane", lanes(c.lane_names, c.step, c.lane), true));
   if (c.any_lm) {
     panels.push_back(panel("Learning momentum: gains", "gain",
                            {line("goal", c.step, c.lm_goal), line("obstacle", c.step, c.lm_obstacle),
@@ -188,10 +190,10 @@ Expected<LogPlot> plotRunLog(const std::string& log_path, const LogPlotOptions& 
     panels.push_back(panel("Learning momentum: sphere of influence and wander persistence", "m / cycles",
                            {line("sphere (m)", c.step, c.lm_sphere), line("persistence (cycles)", c.step, c.lm_persistence)}));
     panels.push_back(panel("Learning momentum: situation (1 no movement, 2 progress, 3 blocked, 4 stuck in the open)",
-                           "situation", {line("situation", c.step, c.lm_situation)}));
+                           "situation", {line("situation", c.step, c.lm_situation)}, true));
   }
   if (c.any_cbr) {
-    panels.push_back(panel("CBR: the case applied", "case id", {line("case", c.step, c.cbr_case)}));
+    panels.push_back(panel("CBR: the case applied", "case id", {line("case", c.step, c.cbr_case)}, true));
     panels.push_back(panel("CBR: the case's gains", "gain",
                            {line("MoveToGoal_Gain", c.step, c.cbr_goal), line("Noise_Gain", c.step, c.cbr_noise),
                             line("Obstacle_Gain", c.step, c.cbr_obstacle)}));
@@ -200,7 +202,8 @@ Expected<LogPlot> plotRunLog(const std::string& log_path, const LogPlotOptions& 
                             line("Noise_Persistence (cycles)", c.step, c.cbr_persistence)}));
   }
   if (c.any_q) {
-    panels.push_back(panel("QLEARN: the assemblage chosen (one lane each)", "lane", lanes(c.choice_names, c.step, c.choice)));
+    panels.push_back(
+        panel("QLEARN: the assemblage chosen (one lane each)", "lane", lanes(c.choice_names, c.step, c.choice), true));
     LineSeries r = line("reward", c.step, c.q_reward);
     r.markers = true;
     panels.push_back(panel("QLEARN: the reward of each decision", "reward", {r}));

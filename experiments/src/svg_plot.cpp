@@ -160,6 +160,11 @@ std::string renderLinePlot(const LinePlot& plot) {
   if (xlo > xhi) xlo = 0, xhi = 1;
   if (ylo > yhi) ylo = 0, yhi = 1;
   auto xt = niceTicks(xlo, xhi), yt = niceTicks(ylo, yhi);
+  if (plot.integer_y && yt.size() >= 2 && yt[1] - yt[0] < 1.0) {  // a short range: every whole number
+    const double first = std::floor(ylo), last = std::max(std::ceil(yhi), first + 1.0);
+    yt.clear();
+    for (double k = first; k <= last; ++k) yt.push_back(k);
+  }
   Frame f{80, 50, plot.width - 220.0, plot.height - 60.0, xt.front(), xt.back(), yt.front(), yt.back()};
 
   std::string s = header(plot.width, plot.height, plot.title);

@@ -65,6 +65,19 @@ TEST(SvgPlot, LinePlotHasSeriesLegendAndIsDeterministic) {
   EXPECT_EQ(svg, renderLinePlot(p));
 }
 
+// Whole-number series (case ids, lanes) get whole-number ticks; the default keeps the finer ones.
+TEST(SvgPlot, IntegerAxesHaveWholeNumberTicks) {
+  LinePlot p;
+  p.series = {{"case", {0, 1, 2, 3}, {12, 13, 15, 13}, false, {}, {}, false}};
+  const std::string fine = renderLinePlot(p);
+  EXPECT_NE(fine.find(">12.5</text>"), std::string::npos);
+  p.integer_y = true;
+  const std::string whole = renderLinePlot(p);
+  EXPECT_EQ(whole.find(">12.5</text>"), std::string::npos);
+  for (const char* tick : {">12</text>", ">13</text>", ">14</text>", ">15</text>"})
+    EXPECT_NE(whole.find(tick), std::string::npos) << tick;
+}
+
 TEST(SvgPlot, ErrorBarsAreDrawnWhereGivenAndWidenTheAxis) {
   LinePlot p;
   p.series = {{"one", {0, 1, 2}, {0, 5, 3}, false, {}, {}}};

@@ -27,6 +27,8 @@ struct LinePlot {
   // (infinite: always to the bars' ends). A longer bar is cut at the frame and drawn without its cap
   // there, so one huge interval does not flatten every line.
   double bar_reach = std::numeric_limits<double>::infinity();
+  // The y values are whole numbers (ids, lanes, categories): ticks at whole numbers only.
+  bool integer_y = false;
 };
 
 struct BarChart {
