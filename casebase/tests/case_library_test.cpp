@@ -9,6 +9,7 @@
 #include "mforge/casebase/case_library.hpp"
 #include "mforge/support/files.hpp"
 #include "mforge/support/json.hpp"
+#include "mutation.hpp"
 
 namespace mforge::casebase {
 namespace {
@@ -171,23 +172,11 @@ TEST(CaseLibrary, MutatedInputNeverCrashes) {
   ASSERT_TRUE(text);
   const std::string sources[] = {*text, writeCasesJson(sample())};
   const char alphabet[] = "0123456789.-+e \n\t{}[]\",:*xAdaptation";
-  std::uint64_t s = 2024;
-  auto next = [&s] {
-    s = s * 6364136223846793005ULL + 1442695040888963407ULL;
-    return s >> 33;
-  };
+  mforge::testing::Mutator mutate(2024);
   int errors = 0, accepted = 0;
   for (int src = 0; src < 2; ++src) {
     for (int iter = 0; iter < 400; ++iter) {
-      std::string m = sources[src];
-      for (int k = 0; k < 3 && !m.empty(); ++k) {
-        std::size_t at = next() % m.size();
-        switch (next() % 3) {
-          case 0: m[at] = alphabet[next() % (sizeof alphabet - 1)]; break;
-          case 1: m.erase(at, 1 + next() % 8); break;
-          default: m.resize(at); break;
-        }
-      }
+      const std::string m = mutate(sources[src], 3, alphabet);
       auto r = src == 0 ? readCasesText(m, "m.cases") : readCasesJson(m, "m.json");
       if (r) {
         ++accepted;

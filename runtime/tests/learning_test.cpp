@@ -355,6 +355,16 @@ void runQ(Executor& ex, int cycles, Pose& pose) {
   }
 }
 
+// An executor of `prog` after one 500-cycle run from the origin, its rates decayed by endRun().
+std::unique_ptr<Executor> trainedQ(const Program& prog, std::uint64_t seed) {
+  auto ex = std::make_unique<Executor>();
+  EXPECT_TRUE(ex->init(prog, seeded(seed)));
+  Pose pose{0.0, 0.0, 0.0};
+  runQ(*ex, 500, pose);
+  ex->endRun();
+  return ex;
+}
+
 TEST(QLearn, CompilesTablesSizedAtCompile) {
   Program prog;
   LoadError err;
@@ -416,11 +426,7 @@ TEST(QLearn, TableSaveLoadRoundTripAndDecay) {
   Program prog;
   LoadError err;
   ASSERT_TRUE(compile(qlearnMission(0.3, 20), 0, prog, err)) << err.message;
-  auto ex = std::make_unique<Executor>();
-  ASSERT_TRUE(ex->init(prog, seeded(1)));
-  Pose pose{0.0, 0.0, 0.0};
-  runQ(*ex, 500, pose);
-  ex->endRun();
+  auto ex = trainedQ(prog, 1);
   EXPECT_DOUBLE_EQ(ex->qLearner(0).alpha, 0.2 * 0.9);
   EXPECT_DOUBLE_EQ(ex->qLearner(0).epsilon, 0.3 * 0.5);
   std::vector<double> saved(ex->qValues(0), ex->qValues(0) + 16);
@@ -448,11 +454,7 @@ TEST(LearnedFiles, QTableFileHoldsTheExecutorsTableExactly) {
   Program prog;
   LoadError err;
   ASSERT_TRUE(compile(qlearnMission(0.3, 20), 0, prog, err)) << err.message;
-  auto ex = std::make_unique<Executor>();
-  ASSERT_TRUE(ex->init(prog, seeded(2)));
-  Pose pose{0.0, 0.0, 0.0};
-  runQ(*ex, 500, pose);
-  ex->endRun();
+  auto ex = trainedQ(prog, 2);
   char* text = nullptr;
   std::size_t size = 0;
   std::FILE* f = open_memstream(&text, &size);

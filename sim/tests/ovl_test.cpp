@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "mforge/sim/world.hpp"
+#include "mutation.hpp"
 
 namespace mforge::sim {
 namespace {
@@ -262,24 +263,12 @@ TEST(OvlRead, MutatedCorpusNeverCrashes) {
   auto files = allOverlays();
   if (files.empty()) GTEST_SKIP() << "no MissionLab demos";
   const char alphabet[] = "0123456789.-\" \n\t,*OBJECTWALLxyz";
-  std::uint64_t s = 12345;
-  auto next = [&s] {
-    s = s * 6364136223846793005ULL + 1442695040888963407ULL;
-    return s >> 33;
-  };
+  mforge::testing::Mutator mutate(12345);
   int errors = 0;
   for (std::size_t f = 0; f < files.size(); f += 3) {
     const std::string text = slurp(files[f]);
     for (int iter = 0; iter < 40; ++iter) {
-      std::string m = text;
-      for (int k = 0; k < 4 && !m.empty(); ++k) {
-        std::size_t at = next() % m.size();
-        switch (next() % 3) {
-          case 0: m[at] = alphabet[next() % (sizeof alphabet - 1)]; break;
-          case 1: m.erase(at, 1 + next() % 8); break;
-          default: m.resize(at); break;
-        }
-      }
+      const std::string m = mutate(text, 4, alphabet);
       auto w = readOvl(m, "mut.ovl");
       if (!w.ok()) {
         ++errors;
