@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
 #include "cli_support.hpp"
@@ -110,6 +111,27 @@ TEST(SimCliPlotLog, PanelsFollowTheLogsDataAndAreDeterministic) {
   ASSERT_EQ(jq["panels"].size(), 3u);
   EXPECT_EQ(jq["panels"][1], "QLEARN: the assemblage chosen (one lane each)");
   EXPECT_NE(slurpFile(b).find("Intercept"), std::string::npos);  // a lane named by the header's assemblages
+  // Rewards are sparse: thinning the records keeps every decision's reward while they fit the budget.
+  std::size_t decisions = 0;
+  {
+    const std::string text = slurpFile(q_log);
+    for (std::size_t at = text.find("\"q\":[{"); at != std::string::npos; at = text.find("\"q\":[{", at + 1)) ++decisions;
+  }
+  ASSERT_GE(decisions, 3u);
+  SimCmd q_thin = runSim("plot-log " + q_log + " -o " + b + " --max-points " + std::to_string(decisions) + " --json");
+  ASSERT_EQ(q_thin.code, 0) << q_thin.out;
+  EXPECT_NE(q_thin.out.find("one record in"), std::string::npos) << q_thin.out;  // 200 records thinned
+  {
+    const std::string thinned = slurpFile(b);
+    const std::string reward_panel = thinned.substr(thinned.rfind("<svg "));
+    std::size_t markers = 0;
+    for (std::size_t at = reward_panel.find("<circle"); at != std::string::npos; at = reward_panel.find("<circle", at + 1))
+      ++markers;
+    EXPECT_EQ(markers, decisions);
+  }
+  SimCmd q_fewer = runSim("plot-log " + q_log + " -o " + b + " --max-points 2 --json");
+  ASSERT_EQ(q_fewer.code, 0) << q_fewer.out;
+  EXPECT_NE(q_fewer.out.find(fmt::format("one decision in {}", (decisions + 1) / 2)), std::string::npos) << q_fewer.out;
 
   // Thinning: 150 records drawn with at most 10 points per line.
   SimCmd thin = runSim("plot-log " + lm_log + " -o " + b + " --max-points 10 --json");

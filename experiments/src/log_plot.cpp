@@ -34,10 +34,11 @@ struct Columns {
   // kMaxLanes; later ones share the last lane, "other").
   std::vector<std::string> lane_names;
   std::vector<double> lane;
-  // QLEARN: the reward of each decision this cycle (the last one when several learners decided), and
+  // QLEARN: the reward of each decision this cycle (the last one when several learners decided), on
+  // its own step axis (decisions are sparse: thinned only when they alone exceed the point budget), and
   // the assemblage the last decision chose, held until the next one, one lane per assemblage.
   bool any_q = false;
-  std::vector<double> q_reward;
+  std::vector<double> q_step, q_reward;
   std::vector<std::string> choice_names;
   std::vector<double> choice;
   double current_choice = kNan;
@@ -87,7 +88,6 @@ void keep(const sim::RunLogStep& s, Columns& c) {
   c.cbr_obstacle.push_back(s.cbr ? s.cbr->outputs[3] : kNan);
   c.cbr_sphere.push_back(s.cbr ? s.cbr->outputs[4] : kNan);
   c.lane.push_back(s.fsas.empty() || s.fsas.front().task.empty() ? kNan : laneOf(s.fsas.front().task, c.lane_names));
-  c.q_reward.push_back(s.q.empty() ? kNan : s.q.back().reward);
   c.choice.push_back(c.current_choice);
 }
 
@@ -153,19 +153,23 @@ Expected<LogPlot> plotRunLog(const std::string& log_path, const LogPlotOptions& 
   LogPlot out;
   out.robot = robots[static_cast<std::size_t>(robot)].name;
   sim::RunLogStep step;
+  std::int64_t decisions = 0;
   for (;;) {
     auto more = reader->next(step);
     if (!more) return more.error();
     if (!*more) break;
-    if (step.robot == robot) ++out.steps;
+    if (step.robot != robot) continue;
+    ++out.steps;
+    decisions += !step.q.empty();
   }
-  const std::int64_t stride = std::max<std::int64_t>(1, (out.steps + options.max_points - 1) / options.max_points);
+  auto strideFor = [&](std::int64_t n) { return std::max<std::int64_t>(1, (n + options.max_points - 1) / options.max_points); };
+  const std::int64_t stride = strideFor(out.steps), q_stride = strideFor(decisions);
 
   Columns c;
   const sim::RunLogHeader::RobotInfo& info = robots[static_cast<std::size_t>(robot)];
   auto again = sim::RunLogReader::open(log_path, ro);
   if (!again) return again.error();
-  std::int64_t seen = 0;
+  std::int64_t seen = 0, decided = 0;
   for (;;) {
     auto more = again->next(step);
     if (!more) return more.error();
@@ -175,6 +179,10 @@ Expected<LogPlot> plotRunLog(const std::string& log_path, const LogPlotOptions& 
     if (!step.q.empty()) {
       c.any_q = true;
       c.current_choice = laneOf(choiceName(info, step.q.back()), c.choice_names);
+      if (decided++ % q_stride == 0 || decided == decisions) {
+        c.q_step.push_back(static_cast<double>(step.step));
+        c.q_reward.push_back(step.q.back().reward);
+      }
     }
     if (seen++ % stride == 0 || seen == out.steps) keep(step, c);
   }
@@ -204,9 +212,11 @@ Expected<LogPlot> plotRunLog(const std::string& log_path, const LogPlotOptions& 
   if (c.any_q) {
     panels.push_back(
         panel("QLEARN: the assemblage chosen (one lane each)", "lane", lanes(c.choice_names, c.step, c.choice), true));
-    LineSeries r = line("reward", c.step, c.q_reward);
+    LineSeries r = line("reward", c.q_step, c.q_reward);
     r.markers = true;
-    panels.push_back(panel("QLEARN: the reward of each decision", "reward", {r}));
+    panels.push_back(panel(q_stride > 1 ? fmt::format("QLEARN: the reward of each decision (one decision in {})", q_stride)
+                                        : std::string("QLEARN: the reward of each decision"),
+                           "reward", {r}));
   }
   if (panels.empty())
     return Error{ErrorCode::kBadInput,
