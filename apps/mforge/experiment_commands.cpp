@@ -290,6 +290,7 @@ struct CbrArgs {
   int tune_evals = StaticTuneConfig{}.evals;
   int library_fields = LibraryConfig{}.tune_fields;
   int library_evals = LibraryConfig{}.evals;
+  bool library_baseline_starts = false;
   long long max_steps = CbrSetup{}.max_steps;
   std::string cases;    // use this library instead of building ours
   bool validation = false;  // cbr | casebase: validation fields instead of the test fields
@@ -322,6 +323,10 @@ void addCbrOptions(CLI::App* cmd, CbrArgs& a, bool field_experiment) {
       ->capture_default_str()->check(CLI::Range(1, 1000));
   cmd->add_option("--library-evals", a.library_evals, "NLopt evaluations for our library's outputs")
       ->capture_default_str()->check(CLI::Range(1, 100000));
+  if (field_experiment)
+    cmd->add_flag("--library-baseline-starts", a.library_baseline_starts,
+                  "Also start our library's tuning from rules made of the tuned static baseline (open end: the "
+                  "sparsest density's parameters)");
   cmd->add_option("--max-steps", a.max_steps, "Cycle budget of a run (1 s cycles)")
       ->capture_default_str()->check(CLI::Range(1LL, 10000000LL));
   cmd->add_option("--cases", a.cases, "Use this case library (.json or .cases) instead of building ours");
@@ -341,6 +346,7 @@ Expected<std::string> cbrCommon(const CbrArgs& a, CbrSetup& setup, LibraryConfig
   setup.jobs = a.common.jobs;
   library.tune_fields = a.library_fields;
   library.evals = a.library_evals;
+  library.baseline_starts = a.library_baseline_starts;
   std::string flags = fmt::format("--max-steps {} --seed {}", a.max_steps, a.common.seed);
   if (!a.cases.empty()) {
     auto lib = casebase::readCaseLibraryFile(a.cases);
@@ -350,6 +356,7 @@ Expected<std::string> cbrCommon(const CbrArgs& a, CbrSetup& setup, LibraryConfig
     flags += " --cases " + a.cases;
   } else {
     flags += fmt::format(" --library-fields {} --library-evals {}", a.library_fields, a.library_evals);
+    if (a.library_baseline_starts) flags += " --library-baseline-starts";
   }
   return flags;
 }

@@ -311,6 +311,16 @@ int caseTraversability(const casebase::Case& c, const runtime::CbrConfig& cbr, d
 
 }  // namespace
 
+std::vector<CaseRule> baselineRuleStarts(const std::vector<StaticParams>& tuned) {
+  if (tuned.empty()) return {};
+  // The open end from the sparsest density's tuned GoTo (the best static setting where it is open),
+  // once with the default start's blocked end and once with the densest density's tuned GoTo.
+  const CaseRule reference;
+  std::vector<CaseRule> starts = {CaseRule{tuned.front(), reference.blocked, {}}};
+  if (tuned.size() > 1) starts.push_back(CaseRule{tuned.front(), tuned.back(), {}});
+  return starts;
+}
+
 std::vector<CaseRule> defaultRuleStarts() {
   // The previous sessions' starting rule first (it sets the tuning objective's reference), then two
   // that keep the goal pull at its bound in clutter (speed: DRIVE's speed is base_vel times the summed
@@ -469,6 +479,7 @@ Expected<BuiltLibrary> buildCbrLibrary(const CbrSetup& setup, const LibraryConfi
   };
   std::vector<std::vector<double>> starts;
   for (const CaseRule& r : config.starts.empty() ? std::vector<CaseRule>{CaseRule{}} : config.starts) starts.push_back(unitOf(r));
+  built.starts = static_cast<int>(starts.size());
   if (auto r = m.run(starts, config.evals); !r) return r.error();
   built.rule = ruleOf(m.best_x);
   built.evaluations = m.evaluations;
@@ -598,8 +609,29 @@ std::uint64_t testSeed(const CbrExpConfig& config, int density_index, int k) {
 
 Expected<CbrExpResult> runCbrExperiment(const CbrExpConfig& config) {
   if (auto v = config.validate(); !v) return v.error();
+  // 1. The baseline, tuned for each density on its training fields (training seeds 0 ... fields - 1).
+  //    It comes first because the library's tuning may start from it (LibraryConfig::baseline_starts).
+  std::vector<TunedStatic> tuned;
+  for (std::size_t di = 0; di < config.densities.size(); ++di) {
+    std::vector<std::uint64_t> train_seeds;
+    for (int k = 0; k < config.tune.fields; ++k)
+      train_seeds.push_back(cbrFieldSeed(config.setup, FieldUse::kTrain, static_cast<int>(di), k));
+    auto train = cbrFields(config.setup, std::vector<double>(train_seeds.size(), config.densities[di]), train_seeds);
+    if (!train) return train.error();
+    auto t = tuneStatic(*train, train_seeds, config.setup, config.tune);
+    if (!t) return t.error();
+    tuned.push_back(*t);
+  }
+  // 2. Our library.
+  LibraryConfig library_config = config.library;
+  if (library_config.baseline_starts) {
+    std::vector<StaticParams> params;
+    for (const TunedStatic& t : tuned)
+      if (t.train_solved > 0) params.push_back(t.params);  // densities where the baseline solves something
+    for (const CaseRule& r : baselineRuleStarts(params)) library_config.starts.push_back(r);
+  }
   CbrExpResult result;
-  auto library = givenOrBuiltLibrary(config.cases, config.setup, config.library, config.progress, result.built);
+  auto library = givenOrBuiltLibrary(config.cases, config.setup, library_config, config.progress, result.built);
   if (!library) return library.error();
   result.library = std::move(*library);
   std::vector<const casebase::CaseLibrary*> libraries = {&result.library.library};
@@ -609,23 +641,17 @@ Expected<CbrExpResult> runCbrExperiment(const CbrExpConfig& config) {
     result.system_names.push_back("CBR (" + name + ")");
   }
 
+  // 3. Both systems on the test fields.
   for (std::size_t di = 0; di < config.densities.size(); ++di) {
     const double density = config.densities[di];
     CbrDensityResult dr;
     dr.density = density;
-    // The baseline's tuning fields (training seeds 0 ... fields - 1) and the test fields.
-    std::vector<std::uint64_t> train_seeds, test_seeds;
-    for (int k = 0; k < config.tune.fields; ++k)
-      train_seeds.push_back(cbrFieldSeed(config.setup, FieldUse::kTrain, static_cast<int>(di), k));
+    std::vector<std::uint64_t> test_seeds;
     for (int k = 0; k < config.runs; ++k) test_seeds.push_back(testSeed(config, static_cast<int>(di), k));
-    auto train = cbrFields(config.setup, std::vector<double>(train_seeds.size(), density), train_seeds);
-    if (!train) return train.error();
     auto generated = cbrFields(config.setup, std::vector<double>(test_seeds.size(), density), test_seeds);
     if (!generated) return generated.error();
     const std::vector<sim::World>& test = *generated;
-    auto tuned = tuneStatic(*train, train_seeds, config.setup, config.tune);
-    if (!tuned) return tuned.error();
-    dr.tuned = *tuned;
+    dr.tuned = tuned[di];
     auto st = runStaticSystem(dr.tuned.params, test, test_seeds, config.setup);
     if (!st) return st.error();
     dr.static_runs = std::move(*st);
@@ -808,7 +834,7 @@ std::string cbrMarkdown(const CbrExpResult& result, const CbrExpConfig& config, 
   if (result.built) {
     const BuiltLibrary& b = result.library;
     const int values = config.library.motion ? 15 : 10;
-    const std::size_t starts = std::max<std::size_t>(1, config.library.starts.size());
+    const int starts = b.starts;
     s += fmt::format(
         "Our library: `casebase::CaseTrainer` on {} logged GoTo runs ({}; {} per density and setting, training fields) gave "
         "{} cases ({} records, {} created, {} forgotten, cap {}, creation below overall similarity {}); each case's outputs then follow the rule "

@@ -223,6 +223,43 @@ TEST(CbrExperiment, LibraryTuningLogsEverySettingAndNeverEndsAboveItsFirstStart)
   EXPECT_EQ(bad.error().code, ErrorCode::kUsage);
 }
 
+
+TEST(CbrExperiment, BaselineStartsTakeTheOpenEndFromTheSparsestDensity) {
+  const StaticParams sparse{1.4, 1.3, 0.7, 0.25, 11}, mid{1.2, 2.0, 2.0, 1.0, 25}, dense{1.1, 1.6, 2.4, 1.2, 30};
+  const CaseRule reference;
+  auto starts = baselineRuleStarts({sparse, mid, dense});
+  ASSERT_EQ(starts.size(), 2u);
+  for (const CaseRule& r : starts) {
+    EXPECT_EQ(r.open.goal_gain, sparse.goal_gain);
+    EXPECT_EQ(r.open.wander_gain, sparse.wander_gain);
+    EXPECT_EQ(r.open.persistence, sparse.persistence);
+  }
+  EXPECT_EQ(starts[0].blocked.sphere, reference.blocked.sphere);
+  EXPECT_EQ(starts[1].blocked.sphere, dense.sphere);
+  EXPECT_EQ(starts[1].blocked.persistence, dense.persistence);
+  EXPECT_EQ(baselineRuleStarts({sparse}).size(), 1u);
+  EXPECT_TRUE(baselineRuleStarts({}).empty());
+
+  // In the experiment the baseline is tuned first and its starts follow the configured ones.
+  CbrExpConfig c = tinyConfig();
+  c.library.baseline_starts = true;
+  c.library.evals = 4;
+  auto r = runCbrExperiment(c);
+  ASSERT_TRUE(r) << r.error().str();
+  int solving = 0;
+  for (const CbrDensityResult& d : r->densities) solving += d.tuned.train_solved > 0;
+  ASSERT_GE(solving, 1);
+  EXPECT_EQ(r->library.starts, 1 + static_cast<int>(baselineRuleStarts(std::vector<StaticParams>(
+                                       static_cast<std::size_t>(solving), StaticParams{})).size()));
+  EXPECT_EQ(r->library.evaluations, 4);
+  CbrExpConfig plain = tinyConfig();
+  plain.library.evals = 4;
+  auto p = runCbrExperiment(plain);
+  ASSERT_TRUE(p) << p.error().str();
+  EXPECT_EQ(p->library.starts, 1);
+  for (std::size_t d = 0; d < p->densities.size(); ++d)  // the baseline does not depend on the library
+    EXPECT_EQ(p->densities[d].tuned.cost, r->densities[d].tuned.cost);
+}
 TEST(CbrExperiment, ValidationFieldsAreNeitherTestNorTuningFields) {
   CbrSetup s = tinySetup();
   for (int d = 0; d < 8; ++d)

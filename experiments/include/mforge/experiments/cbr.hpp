@@ -127,6 +127,11 @@ struct CaseRule {
 // sessions, and two faster ones that keep the goal gain high in clutter.
 std::vector<CaseRule> defaultRuleStarts();
 
+// Starting rules from the static baseline tuned per density (`tuned`, sparsest first, the densities
+// where it solved a training field): open end = the sparsest density's parameters; blocked end = the
+// default start's, and then the densest density's.
+std::vector<CaseRule> baselineRuleStarts(const std::vector<StaticParams>& tuned);
+
 // How our library is built.
 struct LibraryConfig {
   std::vector<double> densities = {0.05, 0.10, 0.15, 0.20, 0.25, 0.30, 0.35, 0.40};
@@ -137,13 +142,18 @@ struct LibraryConfig {
   // overall similarity is below create_other (0.95, ALGORITHMS §3's value for a successful case: with
   // the default 0.85 a few dozen runs make only 3 cases).
   casebase::TrainOptions train = defaultLibraryTraining();
-  int tune_fields = 2;   // per density: fields of the output-tuning objective
-  int evals = 40;        // objective evaluations of the output tuning (the starts, then BOBYQA)
+  // The output tuning: fields per density of its objective, and objective evaluations (the starts,
+  // then BOBYQA). 8 and 80 since 2026-12-25 (2 and 40 before: docs/experiments.md, experiment 1).
+  int tune_fields = 8;
+  int evals = 80;
   bool motion = false;   // tune the rule's `stuck` offsets too (15 values instead of 10)
   // The starting rules: by default the previous sessions' one alone (defaultRuleStarts() adds two
   // faster ones: better on the validation fields' improvements, but fewer solved at 0.25 and 0.35 —
   // docs/experiments.md, experiment 1).
   std::vector<CaseRule> starts = {CaseRule{}};
+  // Experiments 1 and 5: add baselineRuleStarts() of the static baseline tuned for the same densities
+  // to `starts` (the baseline is tuned first).
+  bool baseline_starts = false;
 };
 
 void applyCaseRule(const CaseRule& rule, const runtime::CbrConfig& cbr, casebase::CaseLibrary& library);
@@ -155,6 +165,7 @@ struct BuiltLibrary {
   double cost = 0;            // tuning objective of the final rule (relative to the first starting rule's: 1)
   int tune_solved = 0, tune_fields = 0;
   int evaluations = 0;
+  int starts = 0;             // starting rules evaluated before BOBYQA
 };
 
 // Logs GoTo runs (every setting of log_params) on training fields into casebase::CaseTrainer (the
