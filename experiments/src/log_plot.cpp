@@ -1,7 +1,9 @@
 #include "mforge/experiments/log_plot.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 
 #include <fmt/format.h>
@@ -45,6 +47,17 @@ struct Columns {
 };
 
 constexpr std::size_t kMaxLanes = 12;
+
+// Even thinning of `count` items to at most `max_points`: one item in `stride`, and always the last.
+struct Thinning {
+  std::int64_t count = 0, stride = 1, seen = 0;
+  Thinning(std::int64_t n, int max_points) : count(n), stride(std::max<std::int64_t>(1, (n + max_points - 1) / max_points)) {}
+  bool keepNext() {
+    const bool keep = seen % stride == 0 || seen + 1 == count;
+    ++seen;
+    return keep;
+  }
+};
 
 double laneOf(const std::string& name, std::vector<std::string>& names) {
   for (std::size_t i = 0; i < names.size(); ++i)
@@ -162,14 +175,12 @@ Expected<LogPlot> plotRunLog(const std::string& log_path, const LogPlotOptions& 
     ++out.steps;
     decisions += !step.q.empty();
   }
-  auto strideFor = [&](std::int64_t n) { return std::max<std::int64_t>(1, (n + options.max_points - 1) / options.max_points); };
-  const std::int64_t stride = strideFor(out.steps), q_stride = strideFor(decisions);
+  Thinning records(out.steps, options.max_points), rewards(decisions, options.max_points);
 
   Columns c;
   const sim::RunLogHeader::RobotInfo& info = robots[static_cast<std::size_t>(robot)];
   auto again = sim::RunLogReader::open(log_path, ro);
   if (!again) return again.error();
-  std::int64_t seen = 0, decided = 0;
   for (;;) {
     auto more = again->next(step);
     if (!more) return more.error();
@@ -179,12 +190,12 @@ Expected<LogPlot> plotRunLog(const std::string& log_path, const LogPlotOptions& 
     if (!step.q.empty()) {
       c.any_q = true;
       c.current_choice = laneOf(choiceName(info, step.q.back()), c.choice_names);
-      if (decided++ % q_stride == 0 || decided == decisions) {
+      if (rewards.keepNext()) {
         c.q_step.push_back(static_cast<double>(step.step));
         c.q_reward.push_back(step.q.back().reward);
       }
     }
-    if (seen++ % stride == 0 || seen == out.steps) keep(step, c);
+    if (records.keepNext()) keep(step, c);
   }
 
   std::vector<LinePlot> panels;
@@ -214,7 +225,7 @@ Expected<LogPlot> plotRunLog(const std::string& log_path, const LogPlotOptions& 
         panel("QLEARN: the assemblage chosen (one lane each)", "lane", lanes(c.choice_names, c.step, c.choice), true));
     LineSeries r = line("reward", c.q_step, c.q_reward);
     r.markers = true;
-    panels.push_back(panel(q_stride > 1 ? fmt::format("QLEARN: the reward of each decision (one decision in {})", q_stride)
+    panels.push_back(panel(rewards.stride > 1 ? fmt::format("QLEARN: the reward of each decision (one decision in {})", rewards.stride)
                                         : std::string("QLEARN: the reward of each decision"),
                            "reward", {r}));
   }
@@ -224,7 +235,7 @@ Expected<LogPlot> plotRunLog(const std::string& log_path, const LogPlotOptions& 
                              "QLEARN to draw", out.robot),
                  {log_path, 1, 1}};
   // The top panel names the robot and the thinning.
-  panels.front().title += fmt::format(" (robot {}{})", out.robot, stride > 1 ? fmt::format(", one record in {}", stride) : "");
+  panels.front().title += fmt::format(" (robot {}{})", out.robot, records.stride > 1 ? fmt::format(", one record in {}", records.stride) : "");
   std::vector<std::string> pictures;
   for (const LinePlot& p : panels) {
     out.panels.push_back(p.title);
