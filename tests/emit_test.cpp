@@ -368,6 +368,10 @@ TEST(EmitDemo, SampleCbrRobotSavesTheLibraryItLearned) {
   ASSERT_EQ(sh(dir + "/mission --save-cases " + saved + " < " + rec.sensors + " > /dev/null"), 0);
   const auto robot_file = nlohmann::json::parse(mforge::testing::readText(saved));
   EXPECT_EQ(robot_file, nlohmann::json::parse(mforge::testing::readText(simulated)));
+  // Every application of a case counts: the library says how often the robot used each.
+  long long uses = 0;
+  for (const auto& c : robot_file["cases"]) uses += c.value("uses", 0LL);
+  EXPECT_GT(uses, 0);
   EXPECT_NE(robot_file, nlohmann::json::parse(runMforge("casebase import " + demo + "/cbr_behavioral_select.cases -o " +
                                                         tmp("cbr_shipped.json")).code == 0
                                                   ? mforge::testing::readText(tmp("cbr_shipped.json"))

@@ -196,4 +196,20 @@ TEST(ExperimentCli, CbrValidationUsesValidationFields) {
   EXPECT_EQ(runs.find("\n0.05,1,"), std::string::npos) << runs;
 }
 
+// --library-regions N builds the library with N angular regions: every case has N, the command that
+// regenerates the files says so, and a library of another count is not mixed in (the robot takes the
+// library's count). Out-of-range counts are usage errors.
+TEST(ExperimentCli, CbrLibraryRegions) {
+  const std::string dir = freshDir("cbr-regions");
+  auto r = runMforge("experiment cbr --densities 0.05 --runs 1 --tune-fields 1 --tune-evals 2 --library-fields 1 "
+                     "--library-evals 2 --max-steps 800 -q --library-regions 8 --json -o " + dir);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(readText(dir + "/cbr.md").find("--library-regions 8"), std::string::npos);
+  const auto lib = nlohmann::json::parse(readText(dir + "/cbr-library.json"));
+  ASSERT_FALSE(lib["cases"].empty());
+  for (const auto& c : lib["cases"]) EXPECT_EQ(c["features"]["regions"].size(), 8u);
+  EXPECT_EQ(runMforge("experiment cbr --library-regions 0 -q").code, 2);
+  EXPECT_EQ(runMforge("experiment cbr --library-regions 17 -q").code, 2);
+}
+
 }  // namespace

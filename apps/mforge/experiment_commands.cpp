@@ -291,6 +291,7 @@ struct CbrArgs {
   int library_fields = LibraryConfig{}.tune_fields;
   int library_evals = LibraryConfig{}.evals;
   bool library_baseline_starts = false;
+  int library_regions = LibraryConfig{}.train.cbr.features.num_regions;
   long long max_steps = CbrSetup{}.max_steps;
   std::string cases;    // use this library instead of building ours
   bool validation = false;  // cbr | casebase: validation fields instead of the test fields
@@ -323,6 +324,9 @@ void addCbrOptions(CLI::App* cmd, CbrArgs& a, bool field_experiment) {
       ->capture_default_str()->check(CLI::Range(1, 1000));
   cmd->add_option("--library-evals", a.library_evals, "NLopt evaluations for our library's outputs")
       ->capture_default_str()->check(CLI::Range(1, 100000));
+  cmd->add_option("--library-regions", a.library_regions,
+                  "Angular regions of our library's features (MissionLab's 4; the robot's CBR takes the library's)")
+      ->capture_default_str()->check(CLI::Range(1, runtime::kCbrMaxRegions));
   if (field_experiment)
     cmd->add_flag("--library-baseline-starts", a.library_baseline_starts,
                   "Also start our library's tuning from rules made of the tuned static baseline (open end: the "
@@ -347,6 +351,7 @@ Expected<std::string> cbrCommon(const CbrArgs& a, CbrSetup& setup, LibraryConfig
   library.tune_fields = a.library_fields;
   library.evals = a.library_evals;
   library.baseline_starts = a.library_baseline_starts;
+  library.train.cbr.features.num_regions = a.library_regions;
   std::string flags = fmt::format("--max-steps {} --seed {}", a.max_steps, a.common.seed);
   if (!a.cases.empty()) {
     auto lib = casebase::readCaseLibraryFile(a.cases);
@@ -357,6 +362,8 @@ Expected<std::string> cbrCommon(const CbrArgs& a, CbrSetup& setup, LibraryConfig
   } else {
     flags += fmt::format(" --library-fields {} --library-evals {}", a.library_fields, a.library_evals);
     if (a.library_baseline_starts) flags += " --library-baseline-starts";
+    if (a.library_regions != LibraryConfig{}.train.cbr.features.num_regions)
+      flags += fmt::format(" --library-regions {}", a.library_regions);
   }
   return flags;
 }

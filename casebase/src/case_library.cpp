@@ -115,6 +115,8 @@ std::vector<rt::CbrCase> toRuntimeCases(const CaseLibrary& lib) {
     r.success = c.success;
     r.heur_thresh = c.heur_thresh;
     r.improvement = c.improvement;
+    r.uses = c.uses;
+    r.activation = c.activation;
     out.push_back(r);
   }
   return out;
@@ -141,6 +143,8 @@ CaseLibrary fromRuntimeCases(const std::vector<rt::CbrCase>& cases, bool modifia
     c.success = r.success;
     c.heur_thresh = r.heur_thresh;
     c.improvement = r.improvement;
+    c.uses = r.uses;
+    c.activation = r.activation;
     lib.cases.push_back(std::move(c));
   }
   return lib;

@@ -250,8 +250,12 @@ TEST(CasesJson, ErrorsNameThePlace) {
 
 TEST(CaseLibrary, RuntimeConversionKeepsWhatTheRobotUses) {
   CaseLibrary lib = sample();
+  lib.cases[1].uses = 7;
+  lib.cases[1].activation = 1.5;
   std::vector<rt::CbrCase> rc = toRuntimeCases(lib);
   ASSERT_EQ(rc.size(), 2u);
+  EXPECT_EQ(rc[1].uses, 7);
+  EXPECT_EQ(rc[1].activation, 1.5);
   EXPECT_EQ(rc[1].id, 8);
   EXPECT_EQ(rc[1].features.spatial.num_regions, 4);
   EXPECT_DOUBLE_EQ(rc[1].features.spatial.density[3], 0.5);
@@ -263,6 +267,9 @@ TEST(CaseLibrary, RuntimeConversionKeepsWhatTheRobotUses) {
   ASSERT_EQ(back.cases.size(), 2u);
   EXPECT_EQ(back.cases[1].regions, lib.cases[1].regions);
   EXPECT_EQ(back.cases[0].outputs[rt::kCbrNoiseGain].value, 0.5);
+  EXPECT_EQ(back.cases[1].uses, 7);  // the training statistics survive a robot's run
+  EXPECT_EQ(back.cases[1].activation, 1.5);
+  EXPECT_EQ(back.cases[0].uses, lib.cases[0].uses);
 }
 
 TEST(CaseLibrary, ValidateRejectsInconsistentLibraries) {

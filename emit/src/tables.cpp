@@ -90,6 +90,8 @@ void fields(V& v, const rt::CbrCase& c) {
   v("success", c.success);
   v("heur_thresh", c.heur_thresh);
   v("improvement", c.improvement);
+  v("uses", c.uses);
+  v("activation", c.activation);
 }
 
 template <class V>

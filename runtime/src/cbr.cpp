@@ -606,6 +606,8 @@ int CbrController::maybeCreate(int index) {
   fresh.improvement = 0.0;
   fresh.has_adaptation = false;
   for (double& a : fresh.adaptation) a = 0.0;
+  fresh.uses = 0;
+  fresh.activation = 0.0;
   lib_.push_back(fresh);  // capacity reserved at init: no allocation
   std::size_t k = lib_.size() - 1;
   sim_s_[k] = sim_s_[static_cast<std::size_t>(index)];
@@ -617,6 +619,7 @@ int CbrController::maybeCreate(int index) {
 void CbrController::apply(int index) {
   if (config_.learn) index = maybeCreate(index);
   current_ = index;
+  ++lib_[static_cast<std::size_t>(index)].uses;
   cur_ = lib_[static_cast<std::size_t>(index)];
   case_cycles_ = 0;
   adapt(cur_);

@@ -233,6 +233,10 @@ bool writeCaseLibraryFile(std::FILE* out, const Executor& ex) {
     j.field("success", c.success);
     j.field("heuristic_threshold", c.heur_thresh);
     j.field("improvement", c.improvement);
+    if (c.uses != 0 || c.activation != 0.0) {  // as casebase's writer: the statistics when there are any
+      j.field("uses", static_cast<long long>(c.uses));
+      j.field("activation", c.activation);
+    }
     j.close();
   }
   j.close();

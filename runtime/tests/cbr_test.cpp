@@ -484,20 +484,32 @@ TEST(CbrController, LearningStaysWithinTheCap) {
   CbrConfig cfg;
   cfg.learn = true;
   CbrController c;
-  ASSERT_TRUE(c.init(cfg, threeCases(), 11));
   Pcg32 rng(4);
   auto uni = [&](double lo, double hi) { return lo + (hi - lo) * (rng.next() / 4294967296.0); };
   Obstacle obs[30];
   double out[kCbrOutputs];
   bool created = false;
+  long long switches = 0;
+  std::vector<CbrCase> given = threeCases();
+  given[1].uses = 5;  // statistics the library came with
+  given[1].activation = 0.25;
+  ASSERT_TRUE(c.init(cfg, given, 11));
   for (int i = 0; i < 6000; ++i) {
     int n = static_cast<int>(rng.next() % 30);
     for (int k = 0; k < n; ++k) obs[k] = Obstacle{Vec2(uni(-5, 5), uni(-5, 5)), uni(0, 1.0)};
     c.step(Vec2(0.01 * i, 0), Vec2(80.0 - 0.01 * i, 0), obs, n, 1000.0, out);
     created = created || c.info().created;
+    switches += c.info().switched;
   }
   EXPECT_TRUE(created);
   EXPECT_LE(c.library().size(), 10u);
+  // Every application counts once, on top of what the library came with; activation rides along.
+  long long uses = 0;
+  for (const CbrCase& k : c.library()) uses += k.uses;
+  EXPECT_GT(switches, 1);
+  EXPECT_EQ(uses, switches + 5);
+  EXPECT_EQ(c.library()[1].activation, 0.25);
+  for (std::size_t k = given.size(); k < c.library().size(); ++k) EXPECT_EQ(c.library()[k].activation, 0.0);
   bool success_moved = false;
   for (const CbrCase& k : c.library()) success_moved = success_moved || k.success != 0.0;
   EXPECT_TRUE(success_moved);

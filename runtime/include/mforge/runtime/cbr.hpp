@@ -142,6 +142,11 @@ struct CbrCase {
   double success = 0.0;              // in [-1, 1]
   double heur_thresh = 0.0;          // learning: the progress rate the case counts as good
   double improvement = 0.0;          // learning: > 0 when the last adaptation helped
+  // Statistics for the trainer's forgetting (casebase train): applications of the case, counted by the
+  // controller (a case it creates starts at 0), and the spreading activation the library came with,
+  // carried unchanged (the runtime does not forget, so it does not spread activation).
+  std::int64_t uses = 0;
+  double activation = 0.0;
 };
 
 // Clips each output to its bounds (integers to whole numbers), then enforces the safety rule
