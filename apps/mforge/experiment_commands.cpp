@@ -291,6 +291,7 @@ struct CbrArgs {
   int library_fields = LibraryConfig{}.tune_fields;
   int library_evals = LibraryConfig{}.evals;
   bool library_baseline_starts = false;
+  bool library_ahead = false;
   int library_regions = LibraryConfig{}.train.cbr.features.num_regions;
   long long max_steps = CbrSetup{}.max_steps;
   std::string cases;    // use this library instead of building ours
@@ -327,6 +328,9 @@ void addCbrOptions(CLI::App* cmd, CbrArgs& a, bool field_experiment) {
   cmd->add_option("--library-regions", a.library_regions,
                   "Angular regions of our library's features (MissionLab's 4; the robot's CBR takes the library's)")
       ->capture_default_str()->check(CLI::Range(1, runtime::kCbrMaxRegions));
+  cmd->add_flag("--library-ahead", a.library_ahead,
+                "Also tune how much the rule's openness reads the region toward the goal against the mean of all "
+                "regions (from 1 and from 0.5)");
   if (field_experiment)
     cmd->add_flag("--library-baseline-starts", a.library_baseline_starts,
                   "Also start our library's tuning from rules made of the tuned static baseline (open end: the "
@@ -352,6 +356,7 @@ Expected<std::string> cbrCommon(const CbrArgs& a, CbrSetup& setup, LibraryConfig
   library.evals = a.library_evals;
   library.baseline_starts = a.library_baseline_starts;
   library.train.cbr.features.num_regions = a.library_regions;
+  library.tune_ahead = a.library_ahead;
   std::string flags = fmt::format("--max-steps {} --seed {}", a.max_steps, a.common.seed);
   if (!a.cases.empty()) {
     auto lib = casebase::readCaseLibraryFile(a.cases);
@@ -362,6 +367,7 @@ Expected<std::string> cbrCommon(const CbrArgs& a, CbrSetup& setup, LibraryConfig
   } else {
     flags += fmt::format(" --library-fields {} --library-evals {}", a.library_fields, a.library_evals);
     if (a.library_baseline_starts) flags += " --library-baseline-starts";
+    if (a.library_ahead) flags += " --library-ahead";
     if (a.library_regions != LibraryConfig{}.train.cbr.features.num_regions)
       flags += fmt::format(" --library-regions {}", a.library_regions);
   }

@@ -332,8 +332,12 @@ std::vector<CaseRule> defaultRuleStarts() {
 void applyCaseRule(const CaseRule& rule, const runtime::CbrConfig& cbr, casebase::CaseLibrary& library) {
   for (casebase::Case& c : library.cases) {
     double f[rt::kCbrMaxRegions];
-    caseTraversability(c, cbr, f);
-    const double t = std::clamp(f[0], 0.0, 1.0);                     // toward the goal
+    const int regions = caseTraversability(c, cbr, f);
+    double mean = 0.0;
+    for (int j = 0; j < regions; ++j) mean += std::clamp(f[j], 0.0, 1.0);
+    mean = regions > 0 ? mean / regions : 1.0;
+    // toward the goal, and with ahead < 1 the whole view (ahead = 1 gives F0 exactly)
+    const double t = std::clamp(rule.ahead * std::clamp(f[0], 0.0, 1.0) + (1.0 - rule.ahead) * mean, 0.0, 1.0);
     const double still = 1.0 - std::clamp(c.long_term.value, 0.0, 1.0);  // how little the robot moved
     auto mix = [&](double open, double blocked, double stuck) {
       return std::round((blocked + t * (open - blocked) + still * stuck) * 10000.0) / 10000.0;
@@ -434,18 +438,22 @@ Expected<BuiltLibrary> buildCbrLibrary(const CbrSetup& setup, const LibraryConfi
   const rt::CbrConfig cbr;
   // The search space: open and blocked on the unit cube of the bounds, and with `motion` the stuck
   // offsets on the unit cube of [-range / 2, range / 2] (0.5 is no offset).
+  // With `tune_ahead`, the last value is CaseRule::ahead itself (already on [0, 1]).
+  const std::size_t ahead_at = static_cast<std::size_t>((config.motion ? 3 : 2) * kParams);
   auto ruleOf = [&](const std::vector<double>& u) {
     CaseRule r;
     r.open = fromUnit(u.data(), kBounds);
     r.blocked = fromUnit(u.data() + kParams, kBounds);
     if (config.motion) r.stuck = offsetFromUnit(u.data() + 2 * kParams, kBounds);
+    if (config.tune_ahead) r.ahead = u[ahead_at];
     return r;
   };
   auto unitOf = [&](const CaseRule& r) {
-    std::vector<double> u(static_cast<std::size_t>((config.motion ? 3 : 2) * kParams));
+    std::vector<double> u(ahead_at + (config.tune_ahead ? 1 : 0));
     toUnit(r.open, kBounds, u.data());
     toUnit(r.blocked, kBounds, u.data() + kParams);
     if (config.motion) offsetToUnit(r.stuck, kBounds, u.data() + 2 * kParams);
+    if (config.tune_ahead) u[ahead_at] = std::clamp(r.ahead, 0.0, 1.0);
     return u;
   };
   // The objective weighs every density alike: the mean over densities of the cost relative to the
@@ -478,7 +486,16 @@ Expected<BuiltLibrary> buildCbrLibrary(const CbrSetup& setup, const LibraryConfi
     return cost;
   };
   std::vector<std::vector<double>> starts;
-  for (const CaseRule& r : config.starts.empty() ? std::vector<CaseRule>{CaseRule{}} : config.starts) starts.push_back(unitOf(r));
+  std::vector<CaseRule> rules = config.starts.empty() ? std::vector<CaseRule>{CaseRule{}} : config.starts;
+  if (config.tune_ahead) {
+    const std::size_t given = rules.size();
+    for (std::size_t i = 0; i < given; ++i) {
+      CaseRule r = rules[i];
+      r.ahead = 0.5;
+      rules.push_back(r);
+    }
+  }
+  for (const CaseRule& r : rules) starts.push_back(unitOf(r));
   built.starts = static_cast<int>(starts.size());
   if (auto r = m.run(starts, config.evals); !r) return r.error();
   built.rule = ruleOf(m.best_x);
@@ -833,21 +850,24 @@ std::string cbrMarkdown(const CbrExpResult& result, const CbrExpConfig& config, 
       su.max_steps);
   if (result.built) {
     const BuiltLibrary& b = result.library;
-    const int values = config.library.motion ? 15 : 10;
+    const int values = (config.library.motion ? 15 : 10) + (config.library.tune_ahead ? 1 : 0);
+    const bool ahead = config.library.tune_ahead;
     const int starts = b.starts;
     s += fmt::format(
         "Our library: `casebase::CaseTrainer` on {} logged GoTo runs ({}; {} per density and setting, training fields) gave "
         "{} cases ({} records, {} created, {} forgotten, cap {}, creation below overall similarity {}); each case's outputs then follow the rule "
-        "out = blocked + F0·(open − blocked){} (F0 = the case's traversability toward the goal{}), success 1, whose {} "
+        "out = blocked + {}·(open − blocked){} (F0 = the case's traversability toward the goal{}{}), success 1, whose {} "
         "values NLopt ({} starting rule{}, then BOBYQA; {} evaluations) tuned on {} training fields ({} per density) with the same cost, "
         "averaged over the densities relative to the first starting rule's: {} of them solved, relative cost {:.3f}.\n\n* open: {}\n* blocked: {}\n",
         b.train.logs, logParamsText(config.library.log_params), config.library.log_fields, b.library.cases.size(),
         b.train.used, b.train.created, b.train.forgotten, config.library.train.max_cases,
-        formatDouble(config.library.train.create_other), config.library.motion ? " + (1 − LT)·stuck" : "",
+        formatDouble(config.library.train.create_other), ahead ? "t" : "F0", config.library.motion ? " + (1 − LT)·stuck" : "",
+        ahead ? ", t = a·F0 + (1 − a)·the mean of its traversabilities" : "",
         config.library.motion ? ", LT its long-term motion" : "", values, starts, starts == 1 ? "" : "s", b.evaluations,
         b.tune_fields, config.library.tune_fields, b.tune_solved, b.cost, paramsText(b.rule.open),
         paramsText(b.rule.blocked));
     if (config.library.motion) s += fmt::format("* stuck (offsets): {}\n", paramsText(b.rule.stuck));
+    if (ahead) s += fmt::format("* weight of F0, a: {:.3f}\n", b.rule.ahead);
     s += "\n";
   } else {
     s += fmt::format("Library: {} ({} cases).\n\n", config.cases_name, result.library.library.cases.size());

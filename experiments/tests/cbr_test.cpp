@@ -178,6 +178,35 @@ TEST(CbrExperiment, CaseRuleInterpolatesByTraversabilityTowardTheGoal) {
   EXPECT_TRUE(casebase::validate(lib));
 }
 
+// With ahead < 1 the openness mixes F0 with the mean over the regions: one dense cluster ahead in
+// an otherwise open view (F = 0, 1, 1, 1: mean 0.75) sits between the ends, and the whole view
+// blocked stays at the blocked end.
+TEST(CbrExperiment, CaseRuleAheadWeightMixesInTheWholeView) {
+  casebase::CaseLibrary lib;
+  lib.cases = {casebase::defaultCase(1, 4), casebase::defaultCase(2, 4)};
+  lib.cases[1].id = 2;
+  for (auto& c : lib.cases) c.goal_distance.value = 5.0;
+  lib.cases[0].regions[0].density.value = 1.0;  // only ahead: F = 0, 1, 1, 1
+  lib.cases[0].regions[0].distance.value = 0.0;
+  for (auto& g : lib.cases[1].regions) {  // everywhere: F = 0, 0, 0, 0
+    g.density.value = 1.0;
+    g.distance.value = 0.0;
+  }
+  CaseRule rule;
+  rule.open = StaticParams{1.4, 1.6, 0.7, 0.0, 6};
+  rule.blocked = StaticParams{0.6, 2.4, 4.0, 1.0, 30};
+  casebase::CaseLibrary f0_only = lib;
+  applyCaseRule(rule, runtime::CbrConfig{}, f0_only);
+  EXPECT_DOUBLE_EQ(f0_only.cases[0].outputs[runtime::kCbrMoveToGoalGain].value, 0.6);  // F0 alone: blocked
+  rule.ahead = 0.5;  // t = 0.5 * 0 + 0.5 * 0.75 = 0.375
+  applyCaseRule(rule, runtime::CbrConfig{}, lib);
+  EXPECT_DOUBLE_EQ(lib.cases[0].outputs[runtime::kCbrMoveToGoalGain].value, 0.9);     // 0.6 + 0.375 * 0.8
+  EXPECT_DOUBLE_EQ(lib.cases[0].outputs[runtime::kCbrObstacleSphere].value, 2.7625);  // 4 - 0.375 * 3.3
+  EXPECT_DOUBLE_EQ(lib.cases[0].outputs[runtime::kCbrNoisePersistence].value, 21);    // round(30 - 0.375 * 24)
+  EXPECT_DOUBLE_EQ(lib.cases[1].outputs[runtime::kCbrMoveToGoalGain].value, 0.6);
+  EXPECT_DOUBLE_EQ(lib.cases[1].outputs[runtime::kCbrObstacleSphere].value, 4.0);
+}
+
 TEST(CbrExperiment, CaseRuleStuckOffsetScalesWithHowLittleTheCaseMoved) {
   casebase::CaseLibrary lib;
   lib.cases = {casebase::defaultCase(1, 4), casebase::defaultCase(2, 4), casebase::defaultCase(3, 4)};
@@ -212,6 +241,17 @@ TEST(CbrExperiment, LibraryTuningLogsEverySettingAndNeverEndsAboveItsFirstStart)
   l.evals = 5;  // the three starts, then BOBYQA
   auto b = buildCbrLibrary(tinySetup(), l, {});
   ASSERT_TRUE(b) << b.error().str();
+  EXPECT_EQ(b->starts, 3);
+  EXPECT_EQ(b->rule.ahead, 1.0);  // not tuned unless asked
+  LibraryConfig with_ahead = l;
+  with_ahead.tune_ahead = true;  // every start again with ahead 0.5
+  with_ahead.evals = 7;
+  auto a = buildCbrLibrary(tinySetup(), with_ahead, {});
+  ASSERT_TRUE(a) << a.error().str();
+  EXPECT_EQ(a->starts, 6);
+  EXPECT_GE(a->rule.ahead, 0.0);
+  EXPECT_LE(a->rule.ahead, 1.0);
+  EXPECT_LE(a->cost, 1.0 + 1e-12);
   EXPECT_EQ(b->train.logs, 2 * 2 * 1);  // settings x densities x fields
   EXPECT_EQ(b->evaluations, 5);
   EXPECT_LE(b->cost, 1.0 + 1e-12);      // relative to the first start, which is evaluated first

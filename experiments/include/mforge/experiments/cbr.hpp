@@ -121,6 +121,10 @@ struct CaseRule {
   StaticParams open{1.5, 1.5, 1.0, 0.0, 10};
   StaticParams blocked{1.0, 2.0, 2.0, 0.5, 15};
   StaticParams stuck{0.0, 0.0, 0.0, 0.0, 0};
+  // The weight of F0 in the rule's openness t = ahead·F0 + (1 − ahead)·mean_j F_j (1: F0 alone, as
+  // above). Below 1 a case with one obstacle ahead in an otherwise open view counts as more open
+  // than a case cluttered all around.
+  double ahead = 1.0;
 };
 
 // Starting rules for the output tuning (the best of them is BOBYQA's start): the rule of the previous
@@ -147,6 +151,9 @@ struct LibraryConfig {
   int tune_fields = 8;
   int evals = 80;
   bool motion = false;   // tune the rule's `stuck` offsets too (15 values instead of 10)
+  // Tune CaseRule::ahead too (one value more), from every starting rule as given and again with
+  // ahead 0.5.
+  bool tune_ahead = false;
   // The starting rules: by default the previous sessions' one alone (defaultRuleStarts() adds two
   // faster ones: better on the validation fields' improvements, but fewer solved at 0.25 and 0.35 —
   // docs/experiments.md, experiment 1).
