@@ -87,7 +87,13 @@ int runTrain(const TrainArgs& a) {
   }
   casebase::CaseTrainer trainer(o, start);
   for (std::size_t i = 0; i < a.logs.size(); ++i) {
-    if (auto t = trainer.trainLog(a.logs[i]); !t) return fail(t.error());
+    // Progress within a long log: a line every 2^20 step records (about a second of reading).
+    auto within = [&](const casebase::CaseTrainer::LogProgress& p) {
+      std::string share = p.size > 0 ? fmt::format("{:.0f} %, ", 100.0 * static_cast<double>(p.bytes) / static_cast<double>(p.size)) : "";
+      std::fprintf(stderr, "casebase train: %s: %s%lld record(s), %zu case(s)\n", a.logs[i].c_str(), share.c_str(),
+                   static_cast<long long>(p.records), trainer.cases().size());
+    };
+    if (auto t = a.quiet ? trainer.trainLog(a.logs[i]) : trainer.trainLog(a.logs[i], within); !t) return fail(t.error());
     if (!a.quiet && a.logs.size() > 1) {  // progress: one line per log
       const casebase::TrainStats& s = trainer.stats();
       std::fprintf(stderr, "casebase train: log %zu/%zu %s read; %lld record(s) so far, %zu case(s)\n", i + 1,

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
+#include <system_error>
 #include <tuple>
 
 #include <fmt/format.h>
@@ -246,9 +248,16 @@ CaseLibrary CaseTrainer::library() const {
   return out;
 }
 
-Expected<void> CaseTrainer::trainLog(const std::string& path) {
+Expected<void> CaseTrainer::trainLog(const std::string& path, const std::function<void(const LogProgress&)>& progress,
+                                    std::int64_t every) {
   auto reader = sim::RunLogReader::open(path);
   if (!reader) return reader.error();
+  LogProgress at;
+  if (progress) {
+    std::error_code ec;
+    const auto size = std::filesystem::is_regular_file(path, ec) ? std::filesystem::file_size(path, ec) : 0;
+    at.size = ec ? 0 : static_cast<std::uint64_t>(size);
+  }
   beginRun(static_cast<int>(reader->header().robots.size()));
   sim::RunLogStep step;
   rt::Obstacle obstacles[rt::kMaxObstacles];
@@ -258,6 +267,10 @@ Expected<void> CaseTrainer::trainLog(const std::string& path) {
     if (!more) return more.error();
     if (!*more) break;
     ++stats_.records;
+    if (progress && every > 0 && ++at.records % every == 0) {
+      at.bytes = reader->bytesRead();
+      progress(at);
+    }
     if (!step.goal) {
       noGoal(step.robot);
       continue;

@@ -2,6 +2,7 @@
 // and forgetting, determinism, and the errors of a bad or incomplete log.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -270,6 +271,26 @@ TEST(CaseTrainer, SameLogsGiveByteIdenticalLibraries) {
   EXPECT_GE(lib->cases.size(), 2u);
   EXPECT_GT(lib->cases.front().uses, 0);  // the statistics survive the file
   EXPECT_EQ(mforge::casebase::writeCasesJson(*lib), first);
+}
+
+// Progress within a log: a call every `every` step records, with the bytes read so far (growing, at
+// most the file's size), and the same library as without it.
+TEST(CaseTrainer, ProgressWithinALogChangesNothingTrained) {
+  const std::string path = tmp("progress.jsonl");
+  writeLog(path, true, true, 300);
+  std::vector<CaseTrainer::LogProgress> seen;
+  CaseTrainer t(TrainOptions{}, CaseLibrary{});
+  auto r = t.trainLog(path, [&](const CaseTrainer::LogProgress& p) { seen.push_back(p); }, 70);
+  ASSERT_TRUE(r) << r.error().str();
+  const auto size = std::filesystem::file_size(path);
+  ASSERT_EQ(static_cast<std::int64_t>(seen.size()), t.stats().records / 70);
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    EXPECT_EQ(seen[i].records, 70 * static_cast<std::int64_t>(i + 1));
+    EXPECT_EQ(seen[i].size, size);
+    EXPECT_LE(seen[i].bytes, size);
+    if (i > 0) EXPECT_GT(seen[i].bytes, seen[i - 1].bytes);
+  }
+  EXPECT_EQ(mforge::casebase::writeCasesJson(t.library()), trainJson({path}));
 }
 
 TEST(CaseTrainer, MalformedLogIsAnErrorAtFileLineColumn) {

@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -58,9 +59,19 @@ class CaseTrainer {
   // checked by validate of the options and by trainLog/library callers).
   CaseTrainer(const TrainOptions& options, const CaseLibrary& start);
 
+  // Where trainLog is in its log: step records read, bytes consumed, and the file's size (0 when it
+  // cannot be known, e.g. a pipe).
+  struct LogProgress {
+    std::int64_t records = 0;
+    std::uint64_t bytes = 0, size = 0;
+  };
+
   // Streams one log (sim::RunLogReader) through the trainer. Errors: the reader's (file:line:col), a
   // step record whose obstacles were not logged (`--log-obstacles`), a log where no record has a goal.
-  Expected<void> trainLog(const std::string& path);
+  // `progress`, when set, is called after every `every` step records of the log (progress of a long
+  // read; it changes nothing trained).
+  Expected<void> trainLog(const std::string& path, const std::function<void(const LogProgress&)>& progress = {},
+                          std::int64_t every = std::int64_t{1} << 20);
 
   // The record-level interface trainLog uses (also for tests and the benchmark): a run with `robots`
   // robots starts; then one call per step record (pose in the world, goal in the world, obstacles
