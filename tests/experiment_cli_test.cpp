@@ -167,6 +167,15 @@ TEST(ExperimentCli, CbrHospitalCasebaseSmallRuns) {
     EXPECT_TRUE(cj["shipped_improvement_pct"].is_null());
   }
   EXPECT_TRUE(std::filesystem::exists(cdir + "/casebase.md"));
+  // The default --shipped is relative to the repository root; from the tests' working directory it
+  // is found beside the source tree (when the corpus lies there), and the command keeps it as given.
+  const std::string beside = std::string(MFORGE_SOURCE_DIR) + "/../shared/missionlab/demos/mars_demos/cbr_behavioral_select.cases";
+  const std::string ddir = freshDir("casebase-default");
+  auto d = runMforge("experiment casebase --densities 0.05" + small + " --json -o " + ddir);
+  ASSERT_EQ(d.code, 0) << d.out;
+  EXPECT_EQ(nlohmann::json::parse(d.out)["shipped_found"].get<bool>(), std::filesystem::exists(beside));
+  if (std::filesystem::exists(beside))
+    EXPECT_NE(readText(ddir + "/casebase.md").find("--shipped ../shared/missionlab/"), std::string::npos);
 
   EXPECT_EQ(runMforge("experiment cbr --runs 0").code, 2);
   EXPECT_EQ(runMforge("experiment cbr --densities 0.9 -q").code, 2);

@@ -468,8 +468,19 @@ int runCasebaseExpCommand(const CbrArgs& a) {
   if (!built) return fail(built.error());
   bool shipped = false;
   std::error_code ec;
-  if (!a.shipped.empty() && std::filesystem::exists(a.shipped, ec)) {
-    auto lib = casebase::readCaseLibraryFile(a.shipped);
+  // The default path is relative to the repository root, where the README's commands run; from
+  // another directory the same path beside the source tree this binary was built from is tried
+  // (the regenerating command keeps the path as given).
+  std::string path = a.shipped;
+  if (!path.empty() && !std::filesystem::exists(path, ec) && std::filesystem::path(path).is_relative()) {
+    const std::filesystem::path beside = std::filesystem::path(MFORGE_SOURCE_DIR) / path;
+    if (std::filesystem::exists(beside, ec)) {
+      path = beside.lexically_normal().string();
+      if (config.progress) config.progress(fmt::format("casebase: the shipped library: {}", path));
+    }
+  }
+  if (!path.empty() && std::filesystem::exists(path, ec)) {
+    auto lib = casebase::readCaseLibraryFile(path);
     if (!lib) return fail(lib.error());
     config.others.emplace_back("shipped MissionLab library", std::move(*lib));
     shipped = true;
