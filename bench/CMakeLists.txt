@@ -38,6 +38,12 @@ add_executable(runtime_bench runtime_bench.cpp)
 target_link_libraries(runtime_bench PRIVATE mforge::runtime mforge::cdlgen fmt::fmt benchmark::benchmark)
 mforge_apply_common(runtime_bench)
 
+# sensing_bench: the simulator's obstacle sensing and collision test, scanning every obstacle and with
+# the run's ObstacleIndex (docs/benchmarks/sensing.md).
+add_executable(sensing_bench sensing_bench.cpp)
+target_link_libraries(sensing_bench PRIVATE mforge::sim benchmark::benchmark)
+mforge_apply_common(sensing_bench)
+
 # casebase_bench: records/s of `mforge casebase train`'s loop (read, features, matching and learning) on
 # a generated run log with obstacles (docs/benchmarks/casebase.md).
 add_executable(casebase_bench casebase_bench.cpp)

@@ -156,27 +156,177 @@ bool insideArea(const World& world, Vec2 p) {
   return p.x >= 0 && p.x <= world.width && p.y >= 0 && p.y <= world.height;
 }
 
+namespace {
+
+// An obstacle in range, as (distance to its edge, index): the part of a report the selection needs.
+struct Near {
+  double distance;
+  int index;
+};
+// nearer's order restricted to obstacles: distance, then index.
+bool nearerObstacle(const Near& a, const Near& b) {
+  return a.distance != b.distance ? a.distance < b.distance : a.index < b.index;
+}
+
+// The distance senseObstacles reports for obstacle o, and whether it is in range.
+bool obstacleInRange(const Obstacle& o, Vec2 p, double range, double& d) {
+  d = std::max(0.0, pointDistance(p, o.center) - o.radius);
+  return !(d > range);  // the test of before (worlds are finite)
+}
+
+void keepNearest(std::vector<Near>& near, std::size_t max_count) {
+  auto order = [](const Near& a, const Near& b) { return nearerObstacle(a, b); };
+  if (near.size() > max_count) {
+    std::nth_element(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(max_count), near.end(), order);
+    near.resize(max_count);
+  }
+  std::sort(near.begin(), near.end(), order);
+}
+
+// The reports of the nearest obstacles `near` (at most max_count, sorted by nearerObstacle) and of the
+// walls, nearest first.
+std::vector<Sensed> reports(const World& world, const Pose& pose, double range, std::size_t max_count,
+                            const std::vector<Near>& near);
+
+}  // namespace
+
+ObstacleIndex::ObstacleIndex(const World& world) {
+  const std::size_t n = world.obstacles.size();
+  if (n > static_cast<std::size_t>(std::numeric_limits<int>::max() / 4)) {
+    ok_ = false;
+    return;
+  }
+  double x1 = 0, y1 = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Obstacle& o = world.obstacles[i];
+    if (!std::isfinite(o.center.x) || !std::isfinite(o.center.y) || !std::isfinite(o.radius) ||
+        std::fabs(o.center.x) > 1e12 || std::fabs(o.center.y) > 1e12) {
+      ok_ = false;
+      return;
+    }
+    if (i == 0) {
+      x0_ = x1 = o.center.x;
+      y0_ = y1 = o.center.y;
+    }
+    x0_ = std::min(x0_, o.center.x);
+    y0_ = std::min(y0_, o.center.y);
+    x1 = std::max(x1, o.center.x);
+    y1 = std::max(y1, o.center.y);
+    max_radius_ = std::max(max_radius_, o.radius);
+  }
+  const double w = x1 - x0_, h = y1 - y0_, extent = std::max(w, h);
+  // About two centres per cell, then coarser until the grid has at most 4n + 64 cells.
+  cell_ = n > 0 ? std::sqrt(std::max(w * h, extent * extent * 1e-6) * 2.0 / static_cast<double>(n)) : 1.0;
+  if (!(cell_ > 0.0)) cell_ = 1.0;
+  auto cells = [&](double span) { return static_cast<long long>(std::floor(span / cell_)) + 1; };
+  while (cells(w) * cells(h) > static_cast<long long>(4 * n + 64)) cell_ *= 2.0;
+  nx_ = static_cast<int>(cells(w));
+  ny_ = static_cast<int>(cells(h));
+  slack_ = 1e-9 * (1.0 + extent + std::fabs(x0_) + std::fabs(y0_));
+  // Counting sort by cell; within a cell the indices stay ascending.
+  const std::size_t num_cells = static_cast<std::size_t>(nx_) * static_cast<std::size_t>(ny_);
+  std::vector<int> cell_of(n);
+  start_.assign(num_cells + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Obstacle& o = world.obstacles[i];
+    const long long cx = std::clamp(cellCoord(o.center.x, x0_), 0LL, static_cast<long long>(nx_) - 1);
+    const long long cy = std::clamp(cellCoord(o.center.y, y0_), 0LL, static_cast<long long>(ny_) - 1);
+    cell_of[i] = static_cast<int>(cy * nx_ + cx);
+    ++start_[static_cast<std::size_t>(cell_of[i]) + 1];
+  }
+  for (std::size_t c = 0; c < num_cells; ++c) start_[c + 1] += start_[c];
+  items_.resize(n);
+  std::vector<int> fill(start_.begin(), start_.end() - 1);
+  for (std::size_t i = 0; i < n; ++i) items_[static_cast<std::size_t>(fill[static_cast<std::size_t>(cell_of[i])]++)] = static_cast<int>(i);
+}
+
+long long ObstacleIndex::cellCoord(double v, double origin) const {
+  return static_cast<long long>(std::floor((v - origin) / cell_));
+}
+
+bool ObstacleIndex::usable(Vec2 p) const {
+  // Far enough inside long long's range that every ring index stays an int.
+  const double limit = 1e8 * cell_;
+  return ok_ && std::fabs(p.x - x0_) < limit && std::fabs(p.y - y0_) < limit;
+}
+
+int ObstacleIndex::ringsToCover(Vec2 p) const {
+  const long long cx = cellCoord(p.x, x0_), cy = cellCoord(p.y, y0_);
+  const long long k = std::max({std::llabs(cx), std::llabs(nx_ - 1 - cx), std::llabs(cy), std::llabs(ny_ - 1 - cy)});
+  return static_cast<int>(k);
+}
+
+std::vector<Sensed> senseObstacles(const World& world, const ObstacleIndex& index, const Pose& pose, double range,
+                                   std::size_t max_count) {
+  if (index.size() != world.obstacles.size() || !index.usable(pose.position))
+    return senseObstacles(world, pose, range, max_count);
+  // Ring by ring outward from the robot's cell, until the rings left cannot hold an obstacle in range
+  // or one nearer than the max_count-th found so far (strictly farther: ties cannot be missed).
+  std::vector<Near> near;
+  const int rings = index.ringsToCover(pose.position);
+  auto order = [](const Near& a, const Near& b) { return nearerObstacle(a, b); };
+  auto beyond = [&](int k) { return index.ringDistance(k + 1) - index.maxRadius(); };  // no later ring is nearer
+  int last = rings;       // the last ring to visit; set once max_count have been found
+  double cut = HUGE_VAL;  // then the max_count-th distance: a farther obstacle cannot be among them
+  for (int k = 0; k <= last; ++k) {
+    index.forEachInRing(pose.position, k, [&](int i) {
+      double d;
+      if (obstacleInRange(world.obstacles[static_cast<std::size_t>(i)], pose.position, range, d) && !(d > cut))
+        near.push_back(Near{d, i});
+    });
+    if (beyond(k) > range) break;
+    if (last == rings && max_count > 0 && near.size() >= max_count) {
+      // The max_count-th distance so far only falls as rings are added, so the rings beyond it now
+      // stay beyond it, and so do the obstacles farther than it (ties stay: the index decides them).
+      std::nth_element(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(max_count - 1), near.end(), order);
+      cut = near[max_count - 1].distance;
+      near.erase(std::remove_if(near.begin() + static_cast<std::ptrdiff_t>(max_count), near.end(),
+                                [&](const Near& n) { return n.distance > cut; }),
+                 near.end());
+      for (last = k; last < rings && !(beyond(last) > cut);) ++last;
+    }
+  }
+  keepNearest(near, max_count);
+  return reports(world, pose, range, max_count, near);
+}
+
+bool collides(const World& world, const ObstacleIndex& index, Vec2 c, double radius) {
+  if (index.size() != world.obstacles.size() || !index.usable(c)) return collides(world, c, radius);
+  Point C = pt(c);
+  bool hit = false;
+  const double reach_max = index.maxRadius() + radius;
+  const int rings = index.ringsToCover(c);
+  for (int k = 0; k <= rings && !hit && !(index.ringDistance(k) > reach_max); ++k)
+    index.forEachInRing(c, k, [&](int i) {
+      const Obstacle& o = world.obstacles[static_cast<std::size_t>(i)];
+      double reach = o.radius + radius;
+      if (!hit && CGAL::to_double(CGAL::squared_distance(C, pt(o.center))) <= reach * reach) hit = true;
+    });
+  if (hit) return true;
+  forEachSegment(world, [&](int, int, Vec2 a, Vec2 b) {
+    if (!hit && segmentDistance2(c, a, b, nullptr) <= radius * radius) hit = true;
+  });
+  return hit;
+}
+
 std::vector<Sensed> senseObstacles(const World& world, const Pose& pose, double range, std::size_t max_count) {
   // The obstacles in range as (distance, index) first: only the nearest max_count of them can be among
   // the nearest max_count solids, and only those become reports (a field holds hundreds of
   // obstacles, the robot gets 128).
-  struct Near {
-    double distance;
-    int index;
-  };
   std::vector<Near> near;
   near.reserve(world.obstacles.size());
   for (std::size_t i = 0; i < world.obstacles.size(); ++i) {
-    const Obstacle& o = world.obstacles[i];
-    double d = std::max(0.0, pointDistance(pose.position, o.center) - o.radius);
-    if (!(d > range)) near.push_back(Near{d, static_cast<int>(i)});  // the test of before (worlds are finite)
+    double d;
+    if (obstacleInRange(world.obstacles[i], pose.position, range, d)) near.push_back(Near{d, static_cast<int>(i)});
   }
-  if (near.size() > max_count) {
-    // nearer's order restricted to obstacles: distance, then index.
-    auto order = [](const Near& a, const Near& b) { return a.distance != b.distance ? a.distance < b.distance : a.index < b.index; };
-    std::nth_element(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(max_count), near.end(), order);
-    near.resize(max_count);
-  }
+  keepNearest(near, max_count);
+  return reports(world, pose, range, max_count, near);
+}
+
+namespace {
+
+std::vector<Sensed> reports(const World& world, const Pose& pose, double range, std::size_t max_count,
+                            const std::vector<Near>& near) {
   std::vector<Sensed> out;
   out.reserve(near.size());
   const LocalFrame toLocal(pose);
@@ -204,9 +354,12 @@ std::vector<Sensed> senseObstacles(const World& world, const Pose& pose, double 
     s.distance = d;
     out.push_back(s);
   });
-  sortNearest(out, max_count);
+  // The obstacles are already in nearer's order (same kind: distance, then index); walls mix in.
+  if (out.size() > near.size()) sortNearest(out, max_count);
   return out;
 }
+
+}  // namespace
 
 std::vector<Sensed> senseObjects(const World& world, const Pose& pose, double range, std::uint32_t mask, double t,
                                  std::size_t max_count) {

@@ -225,6 +225,9 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
 
   // The world as it changes: static objects (ids = their index in world.objects) can be picked up.
   World live = world;
+  // Its obstacles never change: one grid for every cycle's sensing and collision test (the same
+  // results as scanning them all).
+  const ObstacleIndex obstacle_index(live);
   std::vector<int> live_ids;
   for (std::size_t i = 0; i < world.objects.size(); ++i) live_ids.push_back(static_cast<int>(i));
 
@@ -337,7 +340,7 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
       f.has_obstacles = true;
       f.obstacles_time = t;
       f.num_obstacles = 0;
-      for (const Sensed& s : senseObstacles(live, sp, opt.sensor_range, rt::kMaxObstacles)) {
+      for (const Sensed& s : senseObstacles(live, obstacle_index, sp, opt.sensor_range, rt::kMaxObstacles)) {
         if (f.num_obstacles == rt::kMaxObstacles) break;
         f.obstacles[f.num_obstacles++] =
             rt::Obstacle{ego(s.offset), s.kind == Sensed::Kind::kWall ? 0.1 : s.radius};
@@ -467,7 +470,7 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
         r.pose.heading_deg = rt::atan2Deg(d.y, d.x);
         r.result.distance += rt::norm(rt::Vec2(to.x - from.x, to.y - from.y));
       }
-      bool hit = collides(live, Vec2{r.pose.x, r.pose.y}, kRobotRadius);
+      bool hit = collides(live, obstacle_index, Vec2{r.pose.x, r.pose.y}, kRobotRadius);
       if (hit && !r.in_collision) ++r.result.collisions;
       if (hit) ++r.result.collision_steps;
       r.in_collision = hit;

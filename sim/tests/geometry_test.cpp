@@ -144,6 +144,66 @@ TEST(Geometry, SenseNearestIsThePrefixOfTheFullList) {
   EXPECT_GT(compared, 50000);
 }
 
+// The obstacle grid changes no answer: senseObstacles and collides with an ObstacleIndex give the same
+// solids, bits and order as the full scans, on random worlds with ties (a coarse lattice of centres,
+// repeated radii), duplicates, one-row and empty worlds, with and without walls, from poses inside,
+// on cell borders and far outside the obstacles' box, for short and long ranges and every count.
+TEST(Geometry, ObstacleIndexGivesTheFullScansAnswers) {
+  std::mt19937_64 rng(11);
+  auto same = [](const Sensed& a, const Sensed& b) {
+    return a.kind == b.kind && a.index == b.index && a.segment == b.segment &&
+           std::memcmp(&a.offset, &b.offset, sizeof a.offset) == 0 && std::memcmp(&a.local, &b.local, sizeof a.local) == 0 &&
+           std::memcmp(&a.radius, &b.radius, sizeof a.radius) == 0 &&
+           std::memcmp(&a.distance, &b.distance, sizeof a.distance) == 0;
+  };
+  auto uni = [&](double lo, double hi) { return lo + (hi - lo) * static_cast<double>(rng() % 1000001) / 1e6; };
+  long compared = 0, hits = 0, tests = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    World w;
+    const int shape = trial % 6;
+    const int n = shape == 5 ? 0 : 1 + static_cast<int>(rng() % 600);
+    for (int i = 0; i < n; ++i) {
+      Obstacle o;
+      if (shape == 0) o.center = Vec2{static_cast<double>(rng() % 41), static_cast<double>(rng() % 41)};  // lattice
+      else if (shape == 1) o.center = Vec2{uni(-50, 150), 20.0};                                          // one row
+      else o.center = Vec2{uni(0, 100), uni(0, 100)};
+      o.radius = shape == 0 ? static_cast<double>(1 + rng() % 2) : uni(0.0, shape == 4 ? 8.0 : 2.0);
+      w.obstacles.push_back(o);
+      if (rng() % 17 == 0) w.obstacles.push_back(o);  // a duplicate
+    }
+    if (trial % 2 == 0) {
+      Wall wall;
+      wall.points = {Vec2{0, 0}, Vec2{100, 0}, Vec2{100, 100}};
+      w.walls.push_back(wall);
+    }
+    const ObstacleIndex index(w);
+    ASSERT_EQ(index.size(), w.obstacles.size());
+    for (int k = 0; k < 25; ++k) {
+      Vec2 p;
+      if (k % 5 == 0) p = Vec2{uni(-3000, 3000), uni(-3000, 3000)};  // mostly far outside
+      else if (k % 5 == 1 && !w.obstacles.empty()) p = w.obstacles[rng() % w.obstacles.size()].center;  // on a centre
+      else p = Vec2{std::round(uni(-10, 110)), std::round(uni(-10, 110))};  // whole numbers: cell borders
+      const Pose pose{p, uni(0, 6.28)};
+      const double range = k % 3 == 0 ? 1000.0 : uni(0.0, 30.0);
+      for (std::size_t count : {std::size_t{0}, std::size_t{1}, std::size_t{5}, std::size_t{128}, std::size_t{100000}}) {
+        const auto full = senseObstacles(w, pose, range, count);
+        const auto fast = senseObstacles(w, index, pose, range, count);
+        ASSERT_EQ(fast.size(), full.size()) << trial << " " << k << " " << count;
+        for (std::size_t i = 0; i < full.size(); ++i, ++compared) ASSERT_TRUE(same(fast[i], full[i])) << trial << " " << k << " " << i;
+      }
+      for (double radius : {0.25, 3.0}) {
+        const bool hit = collides(w, p, radius);
+        ASSERT_EQ(collides(w, index, p, radius), hit) << trial << " " << k;
+        hits += hit;
+        ++tests;
+      }
+    }
+  }
+  EXPECT_GT(compared, 100000);
+  EXPECT_GT(hits, 50);          // both answers occur
+  EXPECT_GT(tests - hits, 50);
+}
+
 TEST(Geometry, SenseObjectsByClass) {
   World w = sample();
   Pose pose{{7, 3}, 0};

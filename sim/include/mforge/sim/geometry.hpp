@@ -7,6 +7,7 @@
 // detectable but never collide.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -71,6 +72,69 @@ struct Sensed {
 // the full list).
 std::vector<Sensed> senseObstacles(const World& world, const Pose& pose, double range,
                                    std::size_t max_count = static_cast<std::size_t>(-1));
+// A uniform grid over a world's obstacle discs (by centre), for the queries a simulation makes every
+// cycle near the robots. The indexed forms of senseObstacles and collides return exactly what the full
+// scans return (the same solids, values and order: the distances are computed by the same formula and
+// ordered by the same total order; the grid only skips discs that cannot be among them). The world's
+// obstacles must stay as they were when the index was built (walls are not indexed and always scanned).
+class ObstacleIndex {
+ public:
+  explicit ObstacleIndex(const World& world);
+
+  // Whether queries at p can use the grid (false for an unusable world or a point so far away that its
+  // cell coordinates would not fit; the indexed queries then scan every obstacle).
+  bool usable(Vec2 p) const;
+  // Calls f(i) for every obstacle i whose centre lies in ring k of cells around p's cell (k = 0: the
+  // cell itself; ring k: the cells at Chebyshev distance k in cell coordinates; cells outside the grid
+  // are skipped), in no particular order.
+  template <typename F>
+  void forEachInRing(Vec2 p, int k, F&& f) const;
+  // A lower bound on |p - c| for every centre c in rings k and beyond (0 for k <= 1): such a cell is
+  // k - 1 whole cells away along one axis (less a slack for the rounding of cell coordinates).
+  double ringDistance(int k) const { return k <= 1 ? 0.0 : std::max(0.0, (k - 1) * cell_ - slack_); }
+  // The ring index beyond which no cell of the grid lies, seen from p.
+  int ringsToCover(Vec2 p) const;
+  std::size_t size() const { return items_.size(); }
+  double maxRadius() const { return max_radius_; }
+
+ private:
+  long long cellCoord(double v, double origin) const;
+  bool ok_ = true;
+  double x0_ = 0, y0_ = 0, cell_ = 1, slack_ = 0;
+  int nx_ = 1, ny_ = 1;
+  double max_radius_ = 0;
+  std::vector<int> start_;  // per cell (row-major), the first of its entries in items_; one more at the end
+  std::vector<int> items_;  // obstacle indices, by cell, ascending within a cell
+};
+
+template <typename F>
+void ObstacleIndex::forEachInRing(Vec2 p, int k, F&& f) const {
+  const long long cx = cellCoord(p.x, x0_), cy = cellCoord(p.y, y0_);
+  auto visit = [&](long long x, long long y) {
+    if (x < 0 || y < 0 || x >= nx_ || y >= ny_) return;
+    const std::size_t c = static_cast<std::size_t>(y) * static_cast<std::size_t>(nx_) + static_cast<std::size_t>(x);
+    for (int i = start_[c]; i < start_[c + 1]; ++i) f(items_[static_cast<std::size_t>(i)]);
+  };
+  if (k == 0) {
+    visit(cx, cy);
+    return;
+  }
+  // The ring's rows y = cy - k and cy + k, then its columns without their corners; clipped to the grid.
+  const long long lo_x = std::max(cx - k, 0LL), hi_x = std::min(cx + k, static_cast<long long>(nx_) - 1);
+  const long long lo_y = std::max(cy - k + 1, 0LL), hi_y = std::min(cy + k - 1, static_cast<long long>(ny_) - 1);
+  for (long long y : {cy - k, cy + k})
+    if (y >= 0 && y < ny_)
+      for (long long x = lo_x; x <= hi_x; ++x) visit(x, y);
+  for (long long x : {cx - k, cx + k})
+    if (x >= 0 && x < nx_)
+      for (long long y = lo_y; y <= hi_y; ++y) visit(x, y);
+}
+
+// senseObstacles and collides with an index of `world` (the same results as without).
+std::vector<Sensed> senseObstacles(const World& world, const ObstacleIndex& index, const Pose& pose, double range,
+                                   std::size_t max_count = static_cast<std::size_t>(-1));
+bool collides(const World& world, const ObstacleIndex& index, Vec2 center, double radius = kRobotRadius);
+
 // Objects (static ones, and moving ones at time t) whose edge is within `range`, restricted to
 // those with a class bit in `class_mask` (all objects when class_mask is ~0u), nearest first; at most
 // the nearest `max_count`.
