@@ -38,22 +38,26 @@ std::vector<sim::Pose> poses() {
   return out;
 }
 
-// state.range(0): density in percent; state.range(1): 1 = with the index.
+// state.range(0): density in percent; state.range(1): 0 scans, 1 uses the index, 2 the index and the
+// memory of the previous call (the poses are 1.4 m apart, a few cycles of a robot).
 void BM_SenseObstacles(benchmark::State& state) {
   const sim::World w = field(static_cast<double>(state.range(0)) / 100.0);
   const sim::ObstacleIndex index(w);
   const std::vector<sim::Pose> ps = poses();
+  sim::SenseMemory memory;
   std::size_t k = 0, seen = 0;
   for (auto _ : state) {
     const sim::Pose& p = ps[k++ % ps.size()];
-    auto s = state.range(1) ? sim::senseObstacles(w, index, p, 1000.0, 128) : sim::senseObstacles(w, p, 1000.0, 128);
+    auto s = state.range(1) == 2   ? sim::senseObstacles(w, index, p, 1000.0, 128, &memory)
+             : state.range(1) == 1 ? sim::senseObstacles(w, index, p, 1000.0, 128)
+                                   : sim::senseObstacles(w, p, 1000.0, 128);
     seen += s.size();
     benchmark::DoNotOptimize(s.data());
   }
   state.counters["obstacles"] = static_cast<double>(w.obstacles.size());
   state.counters["reported"] = benchmark::Counter(static_cast<double>(seen), benchmark::Counter::kAvgIterations);
 }
-BENCHMARK(BM_SenseObstacles)->Args({10, 0})->Args({10, 1})->Args({30, 0})->Args({30, 1});
+BENCHMARK(BM_SenseObstacles)->Args({10, 0})->Args({10, 1})->Args({10, 2})->Args({30, 0})->Args({30, 1})->Args({30, 2});
 
 void BM_Collides(benchmark::State& state) {
   const sim::World w = field(static_cast<double>(state.range(0)) / 100.0);

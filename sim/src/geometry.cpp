@@ -257,25 +257,59 @@ int ObstacleIndex::ringsToCover(Vec2 p) const {
 }
 
 std::vector<Sensed> senseObstacles(const World& world, const ObstacleIndex& index, const Pose& pose, double range,
-                                   std::size_t max_count) {
-  if (index.size() != world.obstacles.size() || !index.usable(pose.position))
+                                   std::size_t max_count, SenseMemory* memory) {
+  if (index.size() != world.obstacles.size() || !index.usable(pose.position)) {
+    if (memory) memory->last.clear();
     return senseObstacles(world, pose, range, max_count);
-  // Ring by ring outward from the robot's cell, until the rings left cannot hold an obstacle in range
-  // or one nearer than the max_count-th found so far (strictly farther: ties cannot be missed).
+  }
+  const std::size_t n = world.obstacles.size();
   std::vector<Near> near;
   const int rings = index.ringsToCover(pose.position);
   auto order = [](const Near& a, const Near& b) { return nearerObstacle(a, b); };
   auto beyond = [&](int k) { return index.ringDistance(k + 1) - index.maxRadius(); };  // no later ring is nearer
   int last = rings;       // the last ring to visit; set once max_count have been found
   double cut = HUGE_VAL;  // then the max_count-th distance: a farther obstacle cannot be among them
+  // With a memory: last call's obstacles first, in their order. When max_count of them are in range,
+  // the farthest of those bounds the max_count-th nearest at once.
+  const bool remember = memory != nullptr && max_count > 0;
+  bool nearly_sorted = false;
+  if (remember) {
+    SenseMemory& m = *memory;
+    if (m.seen.size() != n) {
+      m.seen.assign(n, 0);
+      m.last.clear();
+      m.call = 0;
+    }
+    if (++m.call == 0) {  // wrapped: no stamp may look current
+      std::fill(m.seen.begin(), m.seen.end(), 0);
+      m.call = 1;
+    }
+    for (int i : m.last) {
+      if (i < 0 || static_cast<std::size_t>(i) >= n) continue;
+      m.seen[static_cast<std::size_t>(i)] = m.call;
+      double d;
+      if (obstacleInRange(world.obstacles[static_cast<std::size_t>(i)], pose.position, range, d)) near.push_back(Near{d, i});
+    }
+    if (near.size() == max_count) {  // (a call with another max_count starts afresh)
+      cut = 0.0;
+      for (const Near& x : near) cut = std::max(cut, x.distance);
+      for (last = 0; last < rings && !(beyond(last) > cut);) ++last;
+      nearly_sorted = true;
+    } else {
+      near.clear();
+    }
+  }
+  // Ring by ring outward from the robot's cell, until the rings left cannot hold an obstacle in range
+  // or one nearer than the max_count-th found so far (strictly farther: ties cannot be missed).
   for (int k = 0; k <= last; ++k) {
     index.forEachInRing(pose.position, k, [&](int i) {
+      if (nearly_sorted && memory->seen[static_cast<std::size_t>(i)] == memory->call) return;  // measured above
       double d;
       if (obstacleInRange(world.obstacles[static_cast<std::size_t>(i)], pose.position, range, d) && !(d > cut))
         near.push_back(Near{d, i});
     });
     if (beyond(k) > range) break;
-    if (last == rings && max_count > 0 && near.size() >= max_count) {
+    if (!nearly_sorted && last == rings && max_count > 0 && near.size() >= max_count) {
       // The max_count-th distance so far only falls as rings are added, so the rings beyond it now
       // stay beyond it, and so do the obstacles farther than it (ties stay: the index decides them).
       std::nth_element(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(max_count - 1), near.end(), order);
@@ -286,7 +320,23 @@ std::vector<Sensed> senseObstacles(const World& world, const ObstacleIndex& inde
       for (last = k; last < rings && !(beyond(last) > cut);) ++last;
     }
   }
-  keepNearest(near, max_count);
+  if (nearly_sorted) {
+    // Nearly sorted (last call's order, then the few newcomers): an insertion sort is linear in the
+    // displacements.
+    for (std::size_t i = 1; i < near.size(); ++i) {
+      const Near x = near[i];
+      std::size_t j = i;
+      for (; j > 0 && order(x, near[j - 1]); --j) near[j] = near[j - 1];
+      near[j] = x;
+    }
+    if (near.size() > max_count) near.resize(max_count);
+  } else {
+    keepNearest(near, max_count);
+  }
+  if (remember) {
+    memory->last.clear();
+    for (const Near& x : near) memory->last.push_back(x.index);
+  }
   return reports(world, pose, range, max_count, near);
 }
 

@@ -144,6 +144,7 @@ struct Robot {
   int carrying = -1;                       // object id
   WorldObject carried;
   RobotResult result;
+  SenseMemory sense;                       // the obstacles it sensed last cycle (for the next search)
 };
 
 // The goal of the state FSA `fsa` of `p` is in, when its behavior is a COOP with a goal schema.
@@ -340,7 +341,7 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
       f.has_obstacles = true;
       f.obstacles_time = t;
       f.num_obstacles = 0;
-      for (const Sensed& s : senseObstacles(live, obstacle_index, sp, opt.sensor_range, rt::kMaxObstacles)) {
+      for (const Sensed& s : senseObstacles(live, obstacle_index, sp, opt.sensor_range, rt::kMaxObstacles, &r.sense)) {
         if (f.num_obstacles == rt::kMaxObstacles) break;
         f.obstacles[f.num_obstacles++] =
             rt::Obstacle{ego(s.offset), s.kind == Sensed::Kind::kWall ? 0.1 : s.radius};

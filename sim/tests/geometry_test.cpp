@@ -204,6 +204,49 @@ TEST(Geometry, ObstacleIndexGivesTheFullScansAnswers) {
   EXPECT_GT(tests - hits, 50);
 }
 
+// With a memory of the previous call (SenseMemory, one per robot) the answers stay the full scan's:
+// random walks with steps of up to 0.5 m and occasional jumps, the count and range changing now and
+// then, one memory carried from world to world.
+TEST(Geometry, SenseMemoryChangesNoAnswer) {
+  std::mt19937_64 rng(23);
+  auto uni = [&](double lo, double hi) { return lo + (hi - lo) * static_cast<double>(rng() % 1000001) / 1e6; };
+  auto same = [](const Sensed& a, const Sensed& b) {
+    return a.kind == b.kind && a.index == b.index && a.segment == b.segment &&
+           std::memcmp(&a.offset, &b.offset, sizeof a.offset) == 0 && std::memcmp(&a.local, &b.local, sizeof a.local) == 0 &&
+           std::memcmp(&a.distance, &b.distance, sizeof a.distance) == 0;
+  };
+  SenseMemory memory;
+  long compared = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    World w;
+    const int n = 20 + static_cast<int>(rng() % 700);
+    for (int i = 0; i < n; ++i) {
+      Obstacle o;
+      o.center = trial % 3 == 0 ? Vec2{static_cast<double>(rng() % 61), static_cast<double>(rng() % 61)}
+                                : Vec2{uni(0, 60), uni(0, 60)};
+      o.radius = trial % 3 == 0 ? 1.0 : uni(0.5, 2.0);
+      w.obstacles.push_back(o);
+    }
+    if (trial % 4 == 1) w.walls.push_back(Wall{"w", {Vec2{0, 0}, Vec2{60, 0}}, {}});
+    const ObstacleIndex index(w);
+    Vec2 p{uni(0, 60), uni(0, 60)};
+    std::size_t count = 128;
+    double range = 1000.0;
+    for (int step = 0; step < 300; ++step) {
+      if (rng() % 50 == 0) p = Vec2{uni(-20, 80), uni(-20, 80)};
+      else p = Vec2{p.x + uni(-0.5, 0.5), p.y + uni(-0.5, 0.5)};
+      if (rng() % 40 == 0) count = std::size_t{1} + rng() % 200;
+      if (rng() % 40 == 0) range = rng() % 2 ? 1000.0 : uni(2.0, 25.0);
+      const Pose pose{p, uni(0, 6.28)};
+      const auto full = senseObstacles(w, pose, range, count);
+      const auto fast = senseObstacles(w, index, pose, range, count, &memory);
+      ASSERT_EQ(fast.size(), full.size()) << trial << " " << step;
+      for (std::size_t i = 0; i < full.size(); ++i, ++compared) ASSERT_TRUE(same(fast[i], full[i])) << trial << " " << step << " " << i;
+    }
+  }
+  EXPECT_GT(compared, 150000);
+}
+
 TEST(Geometry, SenseObjectsByClass) {
   World w = sample();
   Pose pose{{7, 3}, 0};

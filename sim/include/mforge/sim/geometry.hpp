@@ -130,9 +130,18 @@ void ObstacleIndex::forEachInRing(Vec2 p, int k, F&& f) const {
       for (long long y = lo_y; y <= hi_y; ++y) visit(x, y);
 }
 
+// What the indexed senseObstacles keeps of one robot's previous call: it starts from the obstacles it
+// reported then (a robot moves little between cycles), which bounds the search at once and leaves
+// them nearly sorted. Optional; the answers do not depend on it. One per robot and world.
+struct SenseMemory {
+  std::vector<int> last;            // the obstacles reported last time, nearest first
+  std::vector<std::uint32_t> seen;  // per obstacle: the call that last measured it
+  std::uint32_t call = 0;
+};
+
 // senseObstacles and collides with an index of `world` (the same results as without).
 std::vector<Sensed> senseObstacles(const World& world, const ObstacleIndex& index, const Pose& pose, double range,
-                                   std::size_t max_count = static_cast<std::size_t>(-1));
+                                   std::size_t max_count = static_cast<std::size_t>(-1), SenseMemory* memory = nullptr);
 bool collides(const World& world, const ObstacleIndex& index, Vec2 center, double radius = kRobotRadius);
 
 // Objects (static ones, and moving ones at time t) whose edge is within `range`, restricted to
