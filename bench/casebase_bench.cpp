@@ -26,6 +26,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "bench_field.hpp"
 #include "throughput.hpp"
 #include "mforge/casebase/train.hpp"
 #include "mforge/runtime/cbr.hpp"
@@ -63,13 +64,7 @@ casebase::TrainOptions trainOptions(const Options& o) {
 }
 
 int generate(const Options& o) {
-  sim::FieldOptions fo;
-  fo.density = o.density;
-  fo.width = fo.height = 100.0;
-  fo.seed = 11;
-  fo.start = sim::Vec2{5.0, 50.0};
-  fo.goal = sim::Vec2{95.0, 50.0};
-  auto world = sim::generateField(fo);
+  auto world = sim::generateField(bench::benchFieldOptions(o.density, 11));
   if (!world) {
     std::fprintf(stderr, "%s\n", world.error().str().c_str());
     return 3;

@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <vector>
 
+#include "bench_field.hpp"
 #include "mforge/sim/field.hpp"
 #include "mforge/sim/geometry.hpp"
 
@@ -18,13 +19,7 @@ namespace sim = mforge::sim;
 namespace {
 
 sim::World field(double density) {
-  sim::FieldOptions o;
-  o.density = density;
-  o.width = o.height = 100.0;
-  o.seed = 3;
-  o.start = sim::Vec2{5, 50};
-  o.goal = sim::Vec2{95, 50};
-  auto f = sim::generateField(o);
+  auto f = sim::generateField(mforge::bench::benchFieldOptions(density, 3));
   if (!f) {
     std::fprintf(stderr, "sensing_bench: %s\n", f.error().str().c_str());
     std::exit(1);
