@@ -264,6 +264,7 @@ std::vector<Sensed> senseObstacles(const World& world, const ObstacleIndex& inde
   }
   const std::size_t n = world.obstacles.size();
   std::vector<Near> near;
+  if (n == 0) return reports(world, pose, range, max_count, near);  // walls only
   const int rings = index.ringsToCover(pose.position);
   auto order = [](const Near& a, const Near& b) { return nearerObstacle(a, b); };
   auto beyond = [&](int k) { return index.ringDistance(k + 1) - index.maxRadius(); };  // no later ring is nearer
