@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <set>
 #include <sstream>
 #include <string>
@@ -432,6 +433,40 @@ TEST(RunCliEpisodes, EqualRepeatedRunsWithALearnedCaseLibrary) {
   EXPECT_EQ(g.code, 0);
   EXPECT_NE(g.out.find("not written"), std::string::npos) << g.out;
   EXPECT_FALSE(std::filesystem::exists(none));
+}
+
+// A library the robot saves keeps the names of the cases it was given (here the trainer's LEARNED*<id>
+// of experiment 1's library, renamed in part) and names the cases it created LEARNED*<id>, as
+// `casebase train` does; each case counts its uses. The names survive a carried episode too.
+TEST(RunCliEpisodes, SavedLibraryKeepsTheGivenNames) {
+  const std::string prefix = runTmp(::testing::UnitTest::GetInstance()->current_test_info()->name());
+  const std::string field = prefix + "_field.ovl", given = prefix + "_given.json", out = prefix + "_out.json";
+  ASSERT_EQ(runMforge("sim field --density 0.2 --size 100x100 --seed 9 --start 5,50 --goal 95,50 -o " + field).code, 0);
+  auto lib = nlohmann::json::parse(slurp(std::string(MFORGE_SOURCE_DIR) + "/docs/results/cbr-library.json"));
+  ASSERT_GE(lib["cases"].size(), 3u);
+  lib["cases"][0]["name"] = "Open_Field";
+  lib["cases"][2]["name"] = "Tight_Spot";
+  lib["cases"].erase(lib["cases"].begin() + 3, lib["cases"].end());  // room to create cases
+  {
+    std::ofstream f(given);
+    f << lib.dump(2);
+  }
+  std::map<int, std::string> names;
+  for (const auto& c : lib["cases"]) names[c["id"].get<int>()] = c["name"].get<std::string>();
+  RunCmd r = runMforge("run " + std::string(MFORGE_SOURCE_DIR) + "/bench/missions/goto_cbr.cdl --world " + field +
+                       " --max-steps 1500 --cbr-learn --episodes 2 --seed 3 --cases " + given + " --cases-out " + out);
+  ASSERT_EQ(r.code, 0) << r.out;
+  const auto saved = nlohmann::json::parse(slurp(out));
+  ASSERT_GT(saved["cases"].size(), lib["cases"].size());  // it created cases
+  long long uses = 0;
+  for (const auto& c : saved["cases"]) {
+    const int id = c["id"].get<int>();
+    const std::string name = c["name"].get<std::string>();
+    if (names.count(id)) EXPECT_EQ(name, names[id]) << id;
+    else EXPECT_EQ(name, "LEARNED*" + std::to_string(id));
+    uses += c.value("uses", 0LL);
+  }
+  EXPECT_GT(uses, 0);
 }
 
 // --cases-out holds one library: a mission with two GoTo_CBR robots is refused before anything runs

@@ -43,9 +43,14 @@ Expected<void> writeArtifact(const std::string& path, const std::string& content
 // a CBR state, MissionLab's fixed cbr_behavioral_select.cases beside the mission file (MissionLab's
 // controller opens that name in the robot's working directory); no library when there is neither (the
 // runtime's load error then names what is missing). Checks the library's region count against
-// `num_regions`. Shared by `mforge run` and `mforge runtime emit` (run_commands.cpp).
-Expected<std::optional<std::vector<runtime::CbrCase>>> loadCaseLibraryFor(const std::string& cases, const std::string& mission_path,
-                                                                          const runtime::Mission& mission, int num_regions);
+// `num_regions`. Shared by `mforge run` and `mforge runtime emit` (run_commands.cpp). The names go to
+// CompileInputs::cbr_case_names, so that a library the robot saves keeps them.
+struct LoadedCases {
+  std::vector<runtime::CbrCase> cases;
+  std::vector<std::string> names;  // parallel
+};
+Expected<std::optional<LoadedCases>> loadCaseLibraryFor(const std::string& cases, const std::string& mission_path,
+                                                        const runtime::Mission& mission, int num_regions);
 
 
 // The CDL libraries of a verb: its --lib directories, else $MFORGE_CDL_LIB when set, else the

@@ -352,7 +352,10 @@ int runQOnline(const QArgs& a) {
   if (!loaded) return fail(loaded.error());
   auto cases = loadCaseLibraryFor("", a.mission, loaded->mission, o.run.cbr.features.num_regions);
   if (!cases) return fail(cases.error());
-  if (*cases) o.run.cbr_cases = std::move(**cases);
+  if (*cases) {
+    o.run.cbr_cases = std::move((*cases)->cases);
+    o.run.cbr_case_names = std::move((*cases)->names);
+  }
   auto world = loadWorld(a.world);
   if (!world) return fail(world.error());
 

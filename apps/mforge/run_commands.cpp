@@ -62,7 +62,10 @@ std::string episodePath(const std::string& path, int episodes, int i) {
 Expected<void> loadCases(const RunArgs& a, const runtime::Mission& mission, sim::RunOptions& o) {
   auto cases = loadCaseLibraryFor(a.cases, a.mission, mission, o.cbr.features.num_regions);
   if (!cases) return cases.error();
-  if (*cases) o.cbr_cases = std::move(**cases);
+  if (*cases) {
+    o.cbr_cases = std::move((*cases)->cases);
+    o.cbr_case_names = std::move((*cases)->names);
+  }
   return {};
 }
 
@@ -248,7 +251,7 @@ int runRun(const RunArgs& a) {
   // a CBR robot leaves FILE alone.
   const bool cases_written = !a.cases_out.empty() && !libraries.empty();
   if (cases_written) {
-    const casebase::CaseLibrary lib = casebase::fromRuntimeCases(libraries.front().cases);
+    const casebase::CaseLibrary lib = casebase::fromRuntimeCases(libraries.front().cases, true, libraries.front().names);
     auto text = casebase::caseLibraryFileText(lib, a.cases_out);
     if (!text) return fail(text.error());
     if (auto w = writeArtifact(a.cases_out, *text, inputs); !w) return fail(w.error());
@@ -337,8 +340,8 @@ void registerRunCommands(CLI::App& app, Dispatcher& dispatcher) {
   dispatcher.bind(c, [a] { return runRun(*a); });
 }
 
-Expected<std::optional<std::vector<runtime::CbrCase>>> loadCaseLibraryFor(const std::string& cases, const std::string& mission_path,
-                                                                          const runtime::Mission& mission, int num_regions) {
+Expected<std::optional<LoadedCases>> loadCaseLibraryFor(const std::string& cases, const std::string& mission_path,
+                                                        const runtime::Mission& mission, int num_regions) {
   std::string path = cases;
   if (path.empty()) {
     bool cbr = false;
@@ -347,9 +350,9 @@ Expected<std::optional<std::vector<runtime::CbrCase>>> loadCaseLibraryFor(const 
     for (const runtime::Robot& r : mission.robots)
       for (const runtime::Output& out : r.outputs)
         cbr = cbr || out.controller.agent == "GoTo_CBR" || out.controller.agent == "GoToOutdoor_CBR";
-    if (!cbr) return std::optional<std::vector<runtime::CbrCase>>{};
+    if (!cbr) return std::optional<LoadedCases>{};
     std::filesystem::path beside = std::filesystem::path(mission_path).parent_path() / casebase::kMissionLabCasesFile;
-    if (!std::filesystem::exists(beside)) return std::optional<std::vector<runtime::CbrCase>>{};
+    if (!std::filesystem::exists(beside)) return std::optional<LoadedCases>{};
     path = beside.string();
     std::fprintf(stderr, "using the case library %s (MissionLab's file name; --cases FILE chooses another)\n",
                  path.c_str());
@@ -361,7 +364,7 @@ Expected<std::optional<std::vector<runtime::CbrCase>>> loadCaseLibraryFor(const 
                  fmt::format("the case library has {} regions per case; the CBR controller uses {}", lib->numRegions(),
                              num_regions),
                  SourceLocation{path, 0, 0}};
-  return std::optional<std::vector<runtime::CbrCase>>(casebase::toRuntimeCases(*lib));
+  return std::optional<LoadedCases>(LoadedCases{casebase::toRuntimeCases(*lib), casebase::caseNames(*lib)});
 }
 
 }  // namespace mforge::cli

@@ -58,7 +58,10 @@ int runEmit(const EmitArgs& a) {
   inputs.cbr.sqrt_similarity = a.cbr_sqrt;
   auto cases = loadCaseLibraryFor(a.cases, a.mission, mission, inputs.cbr.features.num_regions);
   if (!cases) return fail(cases.error());
-  if (*cases) inputs.cbr_cases = &**cases;
+  if (*cases) {
+    inputs.cbr_cases = &(*cases)->cases;
+    inputs.cbr_case_names = &(*cases)->names;
+  }
   runtime::Program program;
   runtime::LoadError err;
   if (!runtime::compile(mission, index, inputs, program, err))

@@ -122,10 +122,18 @@ std::vector<rt::CbrCase> toRuntimeCases(const CaseLibrary& lib) {
   return out;
 }
 
-CaseLibrary fromRuntimeCases(const std::vector<rt::CbrCase>& cases, bool modifiable) {
+std::vector<std::string> caseNames(const CaseLibrary& lib) {
+  std::vector<std::string> names;
+  names.reserve(lib.cases.size());
+  for (const Case& c : lib.cases) names.push_back(c.name);
+  return names;
+}
+
+CaseLibrary fromRuntimeCases(const std::vector<rt::CbrCase>& cases, bool modifiable, const std::vector<std::string>& names) {
   CaseLibrary lib;
   lib.modifiable = modifiable;
-  for (const rt::CbrCase& r : cases) {
+  for (std::size_t k = 0; k < cases.size(); ++k) {
+    const rt::CbrCase& r = cases[k];
     int n = r.features.spatial.num_regions;
     if (n < 0) n = 0;
     if (n > rt::kCbrMaxRegions) n = rt::kCbrMaxRegions;
@@ -145,6 +153,7 @@ CaseLibrary fromRuntimeCases(const std::vector<rt::CbrCase>& cases, bool modifia
     c.improvement = r.improvement;
     c.uses = r.uses;
     c.activation = r.activation;
+    if (k < names.size() && !names[k].empty()) c.name = names[k];
     lib.cases.push_back(std::move(c));
   }
   return lib;

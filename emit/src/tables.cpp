@@ -120,6 +120,7 @@ void fields(V& v, const rt::Program& p) {
   v("qlearn_action_names", p.qlearn_action_names);
   v("q_values", p.q_values);  // sized by compile(); Executor::init draws the initial values
   v("uses_cbr", p.uses_cbr);
+  v("cbr_case_names", p.cbr_case_names);  // for the case library the robot saves
   fields(v, p.cbr, "cbr.");
 }
 

@@ -550,6 +550,7 @@ bool Compiler::goToCbr(const State& s, Behavior& b) {
     prog_.uses_cbr = true;
     prog_.cbr = inputs_->cbr;
     prog_.cbr_cases = *inputs_->cbr_cases;
+    if (inputs_->cbr_case_names) prog_.cbr_case_names = *inputs_->cbr_case_names;
   }
   return true;
 }

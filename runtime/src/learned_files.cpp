@@ -174,6 +174,17 @@ bool writeQTableFile(std::FILE* out, const Executor& ex, const char* mission, co
   return j.ok();
 }
 
+std::string cbrCaseName(const Executor& ex, std::size_t k) {
+  const Program& p = ex.program();
+  const std::vector<CbrCase>& lib = ex.cbr().library();
+  const int id = k < lib.size() ? lib[k].id : 0;
+  if (k < p.cbr_cases.size()) {
+    if (k < p.cbr_case_names.size() && !p.cbr_case_names[k].empty()) return p.cbr_case_names[k];
+    return "DEFAULT*" + std::to_string(id);  // the tool's name for a case it knows no name of
+  }
+  return "LEARNED*" + std::to_string(id);
+}
+
 bool writeCaseLibraryFile(std::FILE* out, const Executor& ex) {
   if (!ex.program().uses_cbr) return false;
   const std::vector<CbrCase>& lib = ex.cbr().library();
@@ -185,14 +196,13 @@ bool writeCaseLibraryFile(std::FILE* out, const Executor& ex) {
   j.field("regions", lib.empty() ? 0 : lib.front().features.spatial.num_regions);
   j.key("cases");
   j.open('[');
-  char name[32];
-  for (const CbrCase& c : lib) {
+  for (std::size_t i = 0; i < lib.size(); ++i) {
+    const CbrCase& c = lib[i];
     const CbrSpatial& s = c.features.spatial;
     j.item();
     j.open('{');
     j.field("id", c.id);
-    std::snprintf(name, sizeof name, "DEFAULT*%d", c.id);  // the tool's name for a case from the runtime
-    j.field("name", static_cast<const char*>(name));
+    j.field("name", cbrCaseName(ex, i).c_str());
     j.field("type", 1);
     j.key("features");
     j.open('{');

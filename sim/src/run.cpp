@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "mforge/runtime/executor.hpp"
+#include "mforge/runtime/learned_files.hpp"
 #include "mforge/runtime/math.hpp"
 #include "mforge/runtime/program.hpp"
 #include "mforge/sim/geometry.hpp"
@@ -250,8 +251,12 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
     rt::CompileInputs inputs;
     r.name = robotName(mission, k);
     inputs.cbr_cases = opt.cbr_cases ? &*opt.cbr_cases : nullptr;
+    inputs.cbr_case_names = &opt.cbr_case_names;
     for (const RobotCases& c : opt.cbr_libraries_in)
-      if (c.robot == r.name) inputs.cbr_cases = &c.cases;
+      if (c.robot == r.name) {
+        inputs.cbr_cases = &c.cases;
+        inputs.cbr_case_names = &c.names;
+      }
     inputs.cbr = opt.cbr;
     if (!rt::compile(mission, static_cast<int>(k), inputs, r.program, err))
       return Error{ErrorCode::kBadInput, err.message, SourceLocation{mission.robots[k].where.file,
@@ -514,7 +519,11 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
     sum.robots.push_back(std::move(r.result));
     r.ex->endRun();  // per run: alpha *= alphaDecay, epsilon *= randomDecay
     saveQTables(*r.ex, r.name, opt.q_gamma, opt.qtables_in, sum.qtables);
-    if (opt.cbr.learn && r.program.uses_cbr) sum.cbr_libraries.push_back({r.name, r.ex->cbr().library()});
+    if (opt.cbr.learn && r.program.uses_cbr) {
+      RobotCases learned{r.name, r.ex->cbr().library(), {}};
+      for (std::size_t k = 0; k < learned.cases.size(); ++k) learned.names.push_back(rt::cbrCaseName(*r.ex, k));
+      sum.cbr_libraries.push_back(std::move(learned));
+    }
   }
   sum.final_world = std::move(live);
   if (log) log->footer(sum);

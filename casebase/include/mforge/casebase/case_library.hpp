@@ -100,9 +100,13 @@ Expected<CaseLibrary> readCaseLibraryFile(const std::string& path);
 // The text to write at `path`: MissionLab's `.cases` layout when it ends in `.cases`, else our JSON.
 Expected<std::string> caseLibraryFileText(const CaseLibrary& lib, const std::string& path);
 
-// The runtime's view (names, types and the unused degrees are dropped) and back.
+// The runtime's view (names, types and the unused degrees are dropped; caseNames keeps the names for
+// CompileInputs::cbr_case_names) and back (`names`, parallel to `cases`, e.g. runtime::cbrCaseName's;
+// DEFAULT*<id> where none is given).
 std::vector<runtime::CbrCase> toRuntimeCases(const CaseLibrary& lib);
-CaseLibrary fromRuntimeCases(const std::vector<runtime::CbrCase>& cases, bool modifiable = true);
+std::vector<std::string> caseNames(const CaseLibrary& lib);
+CaseLibrary fromRuntimeCases(const std::vector<runtime::CbrCase>& cases, bool modifiable = true,
+                             const std::vector<std::string>& names = {});
 
 // MissionLab's fixed library file name (its CBR controller opens it in the working directory).
 inline constexpr const char* kMissionLabCasesFile = "cbr_behavioral_select.cases";

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <cstdio>
+#include <string>
 
 #include "mforge/runtime/executor.hpp"
 
@@ -23,8 +24,13 @@ bool writeQTableFile(std::FILE* out, const Executor& ex, const char* mission, co
                      std::int64_t (*trained_runs)(int learner));
 
 // The CBR controller's case library (ex.cbr().library()), as `mforge run --cases-out` writes it: the
-// runtime's view of each case (names are DEFAULT*<id>, training statistics absent). False when the
-// robot has no CBR controller, a value is not finite or the stream reports an error.
+// runtime's view of each case, named by cbrCaseName, with its uses (and the activation it came with).
+// False when the robot has no CBR controller, a value is not finite or the stream reports an error.
 bool writeCaseLibraryFile(std::FILE* out, const Executor& ex);
+
+// The name a saved library gives case k of ex.cbr().library(): for the cases the program's library
+// holds, their name (Program::cbr_case_names; DEFAULT*<id> when none was given); for the cases the
+// controller created, LEARNED*<id>, as `casebase train` names the cases it creates.
+std::string cbrCaseName(const Executor& ex, std::size_t k);
 
 }  // namespace mforge::runtime

@@ -220,6 +220,8 @@ struct Program {
   bool uses_cbr = false;           // some state runs GoTo_CBR / GoToOutdoor_CBR
   CbrConfig cbr;                   // the CBR controller's settings
   std::vector<CbrCase> cbr_cases;  // its case library (plain data; casebase reads the files)
+  // The library's case names, parallel to cbr_cases (empty: none given), for the library the robot saves.
+  std::vector<std::string> cbr_case_names;
 };
 
 // Why a mission cannot be loaded: one line that names the offending state / trigger / primitive.
@@ -237,6 +239,7 @@ bool compile(const Mission& mission, int robot_index, Program& out, LoadError& e
 // GoToOutdoor_CBR (a mission with a CBR state and no library is a load error).
 struct CompileInputs {
   const std::vector<CbrCase>* cbr_cases = nullptr;
+  const std::vector<std::string>* cbr_case_names = nullptr;  // parallel to cbr_cases (optional)
   CbrConfig cbr;
 };
 bool compile(const Mission& mission, int robot_index, const CompileInputs& inputs, Program& out, LoadError& error);

@@ -56,6 +56,7 @@ struct QTable {
 struct RobotCases {
   std::string robot;               // robot name
   std::vector<runtime::CbrCase> cases;
+  std::vector<std::string> names;  // parallel to cases (runtime::cbrCaseName; empty: none)
 };
 
 struct RunOptions {
@@ -77,6 +78,7 @@ struct RunOptions {
   // GoTo_CBR / GoToOutdoor_CBR: the case library (--cases; casebase reads the file) and the CBR
   // controller's settings. A mission with a CBR state and no library fails to load (kBadInput).
   std::optional<std::vector<runtime::CbrCase>> cbr_cases;
+  std::vector<std::string> cbr_case_names;  // parallel to *cbr_cases (optional): the names a saved library keeps
   runtime::CbrConfig cbr;
   // Libraries by robot name that replace cbr_cases for those robots (a learned library carried into
   // the next run: `mforge run --episodes N --cbr-learn`). Each name at most once.
