@@ -70,16 +70,21 @@ bool nearer(const Sensed& a, const Sensed& b) {
   return a.segment < b.segment;
 }
 
-// The nearest max_count of `out`, nearest first. `nearer` orders any two distinct solids strictly
-// (distance, then kind, index and segment), so selecting the first max_count and sorting only them
+// The first max_count of `v` in the strict order `less`, sorted: selecting them and sorting only them
 // gives exactly the prefix a full sort would.
-void sortNearest(std::vector<Sensed>& out, std::size_t max_count) {
-  auto order = [](const Sensed& a, const Sensed& b) { return nearer(a, b); };  // inlined, unlike &nearer
-  if (out.size() > max_count) {
-    std::nth_element(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(max_count), out.end(), order);
-    out.resize(max_count);
+template <typename T, typename Less>
+void keepFirst(std::vector<T>& v, std::size_t max_count, Less less) {
+  if (v.size() > max_count) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(max_count), v.end(), less);
+    v.resize(max_count);
   }
-  std::sort(out.begin(), out.end(), order);
+  std::sort(v.begin(), v.end(), less);
+}
+
+// The nearest max_count of `out`, nearest first (`nearer` orders any two distinct solids strictly:
+// distance, then kind, index and segment).
+void sortNearest(std::vector<Sensed>& out, std::size_t max_count) {
+  keepFirst(out, max_count, [](const Sensed& a, const Sensed& b) { return nearer(a, b); });  // inlined, unlike &nearer
 }
 
 }  // namespace
@@ -175,18 +180,44 @@ bool obstacleInRange(const Obstacle& o, Vec2 p, double range, double& d) {
 }
 
 void keepNearest(std::vector<Near>& near, std::size_t max_count) {
-  auto order = [](const Near& a, const Near& b) { return nearerObstacle(a, b); };
-  if (near.size() > max_count) {
-    std::nth_element(near.begin(), near.begin() + static_cast<std::ptrdiff_t>(max_count), near.end(), order);
-    near.resize(max_count);
-  }
-  std::sort(near.begin(), near.end(), order);
+  keepFirst(near, max_count, [](const Near& a, const Near& b) { return nearerObstacle(a, b); });
 }
 
 // The reports of the nearest obstacles `near` (at most max_count, sorted by nearerObstacle) and of the
 // walls, nearest first.
 std::vector<Sensed> reports(const World& world, const Pose& pose, double range, std::size_t max_count,
-                            const std::vector<Near>& near);
+                            const std::vector<Near>& near) {
+  std::vector<Sensed> out;
+  out.reserve(near.size());
+  const LocalFrame toLocal(pose);
+  for (const Near& n : near) {
+    const Obstacle& o = world.obstacles[static_cast<std::size_t>(n.index)];
+    Sensed s;
+    s.kind = Sensed::Kind::kObstacle;
+    s.index = n.index;
+    s.offset = Vec2{o.center.x - pose.position.x, o.center.y - pose.position.y};
+    s.local = toLocal(s.offset);
+    s.radius = o.radius;
+    s.distance = n.distance;
+    out.push_back(s);
+  }
+  forEachSegment(world, [&](int wall, int seg, Vec2 a, Vec2 b) {
+    Vec2 q;
+    double d = std::sqrt(segmentDistance2(pose.position, a, b, &q));
+    if (d > range) return;
+    Sensed s;
+    s.kind = Sensed::Kind::kWall;
+    s.index = wall;
+    s.segment = seg;
+    s.offset = Vec2{q.x - pose.position.x, q.y - pose.position.y};
+    s.local = toLocal(s.offset);
+    s.distance = d;
+    out.push_back(s);
+  });
+  // The obstacles are already in nearer's order (same kind: distance, then index); walls mix in.
+  if (out.size() > near.size()) sortNearest(out, max_count);
+  return out;
+}
 
 }  // namespace
 
@@ -373,44 +404,6 @@ std::vector<Sensed> senseObstacles(const World& world, const Pose& pose, double 
   keepNearest(near, max_count);
   return reports(world, pose, range, max_count, near);
 }
-
-namespace {
-
-std::vector<Sensed> reports(const World& world, const Pose& pose, double range, std::size_t max_count,
-                            const std::vector<Near>& near) {
-  std::vector<Sensed> out;
-  out.reserve(near.size());
-  const LocalFrame toLocal(pose);
-  for (const Near& n : near) {
-    const Obstacle& o = world.obstacles[static_cast<std::size_t>(n.index)];
-    Sensed s;
-    s.kind = Sensed::Kind::kObstacle;
-    s.index = n.index;
-    s.offset = Vec2{o.center.x - pose.position.x, o.center.y - pose.position.y};
-    s.local = toLocal(s.offset);
-    s.radius = o.radius;
-    s.distance = n.distance;
-    out.push_back(s);
-  }
-  forEachSegment(world, [&](int wall, int seg, Vec2 a, Vec2 b) {
-    Vec2 q;
-    double d = std::sqrt(segmentDistance2(pose.position, a, b, &q));
-    if (d > range) return;
-    Sensed s;
-    s.kind = Sensed::Kind::kWall;
-    s.index = wall;
-    s.segment = seg;
-    s.offset = Vec2{q.x - pose.position.x, q.y - pose.position.y};
-    s.local = toLocal(s.offset);
-    s.distance = d;
-    out.push_back(s);
-  });
-  // The obstacles are already in nearer's order (same kind: distance, then index); walls mix in.
-  if (out.size() > near.size()) sortNearest(out, max_count);
-  return out;
-}
-
-}  // namespace
 
 std::vector<Sensed> senseObjects(const World& world, const Pose& pose, double range, std::uint32_t mask, double t,
                                  std::size_t max_count) {
