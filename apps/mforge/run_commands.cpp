@@ -33,6 +33,8 @@ struct RunArgs {
   std::int64_t max_steps = 5000;
   std::string log;
   bool log_obstacles = false;
+  bool log_features = false;
+  int feature_regions = 4;         // --feature-regions: the logged features' angular regions
   std::string svg;
   std::string start;
   double dt = 1.0;
@@ -174,7 +176,14 @@ int runRun(const RunArgs& a) {
     const std::string log_path = episodePath(a.log, a.episodes, ep), svg_path = episodePath(a.svg, a.episodes, ep);
     std::ostringstream log_text;
     std::unique_ptr<sim::RunLogWriter> writer;
-    if (!log_path.empty()) writer = std::make_unique<sim::RunLogWriter>(log_text, a.log_obstacles);
+    if (!log_path.empty()) {
+      writer = std::make_unique<sim::RunLogWriter>(log_text, a.log_obstacles);
+      if (a.log_features) {  // MissionLab's feature settings but the regions (CbrFeatureConfig, TrainOptions)
+        sim::RunLogFeatureConfig features;
+        features.regions = a.feature_regions;
+        writer->logFeatures(features);
+      }
+    }
     std::unique_ptr<emit::LineIoRecorder> recorder;
     if (!a.record_io.empty()) oe.record_io = (recorder = std::make_unique<emit::LineIoRecorder>(a.record_io)).get();
     auto run = sim::runMission(loaded->mission, *world, oe, writer.get());
@@ -307,6 +316,11 @@ void registerRunCommands(CLI::App& app, Dispatcher& dispatcher) {
       ->capture_default_str()->check(CLI::Range(std::int64_t{1}, std::int64_t{100'000'000}));
   c->add_option("--log", a->log, "Write the run log (JSON Lines, docs/formats/runlog.md)");
   c->add_flag("--log-obstacles", a->log_obstacles, "Include the perceived obstacles in each log record");
+  c->add_flag("--log-features", a->log_features,
+              "Include the CBR features of the perceived obstacles in each log record with a goal: what `casebase "
+              "train` needs, without the obstacles, and read faster");
+  c->add_option("--feature-regions", a->feature_regions, "Angular regions of --log-features (MissionLab: 4)")
+      ->capture_default_str()->check(CLI::Range(1, 16));
   c->add_option("--svg", a->svg, "Draw the world, trajectories and FSA state changes as SVG");
   c->add_option("--start", a->start, "Start X,Y[,HEADING degrees] of robot 0 (robot k at +k m in x)");
   c->add_option("--dt", a->dt, "Seconds per control cycle")->capture_default_str();

@@ -85,11 +85,40 @@ void CaseTrainer::match(const Robot& r, std::size_t& best, double& spatial, doub
 void CaseTrainer::record(int robot, rt::Vec2 position, double heading_deg, rt::Vec2 goal, const rt::Obstacle* obstacles,
                          int n) {
   Robot& r = robots_[static_cast<std::size_t>(robot)];
+  startRecord(r, goal);
+  r.situation.update(position, rt::worldToEgo(goal, position, heading_deg), obstacles, n, options_.range);
+  learn(r);
+}
+
+void CaseTrainer::record(int robot, rt::Vec2 position, double heading_deg, rt::Vec2 goal, const double* density,
+                         const double* distance) {
+  Robot& r = robots_[static_cast<std::size_t>(robot)];
+  startRecord(r, goal);
+  rt::CbrSpatial spatial;
+  spatial.num_regions = options_.cbr.features.num_regions;
+  spatial.goal_distance = rt::norm(rt::worldToEgo(goal, position, heading_deg));  // as cbrSpatialFeatures sets it
+  for (int j = 0; j < spatial.num_regions; ++j) {
+    spatial.density[j] = density[j];
+    spatial.distance[j] = distance[j];
+  }
+  r.situation.update(position, spatial);
+  learn(r);
+}
+
+bool CaseTrainer::usesLoggedFeatures(const sim::RunLogFeatureConfig& logged) const {
+  const rt::CbrFeatureConfig& f = options_.cbr.features;
+  return logged.regions == f.num_regions && logged.inflate == f.inflate && logged.dense_enough == f.dense_enough &&
+         logged.range == options_.range;
+}
+
+void CaseTrainer::startRecord(Robot& r, rt::Vec2 goal) {
   ++stats_.used;
   // Progress toward a goal that moved says nothing about the case: a new goal ends the episode.
   if (r.current >= 0 && (goal.x != r.goal.x || goal.y != r.goal.y)) finishEpisode(r);
   r.goal = goal;
-  r.situation.update(position, rt::worldToEgo(goal, position, heading_deg), obstacles, n, options_.range);
+}
+
+void CaseTrainer::learn(Robot& r) {
   const rt::CbrFeatures& env = r.situation.features();
   if (lib_.empty()) {  // MissionLab's default case for the first situation, as the runtime's controller does
     rt::CbrCase d;
@@ -262,6 +291,7 @@ Expected<void> CaseTrainer::trainLog(const std::string& path, const std::functio
   sim::RunLogStep step;
   rt::Obstacle obstacles[rt::kMaxObstacles];
   bool any_goal = false;
+  const bool logged_features = reader->header().features && usesLoggedFeatures(*reader->header().features);
   for (;;) {
     auto more = reader->next(step);
     if (!more) return more.error();
@@ -275,11 +305,29 @@ Expected<void> CaseTrainer::trainLog(const std::string& path, const std::functio
       noGoal(step.robot);
       continue;
     }
-    if (step.num_obstacles > 0 && step.obstacles.empty())
-      return badInput(SourceLocation{path, static_cast<int>(reader->line()), 1},
-                      fmt::format("step {} of robot {} perceived {} obstacle(s) but the record has no 'obstacles': the "
-                                  "trainer needs them; write the log with `mforge run ... --log FILE --log-obstacles`",
-                                  step.step, step.robot, step.num_obstacles));
+    if (step.has_features && logged_features) {
+      record(step.robot, rt::Vec2(step.x, step.y), step.heading_deg, rt::Vec2(step.goal->x, step.goal->y),
+             step.density.data(), step.distance.data());
+      any_goal = true;
+      continue;
+    }
+    if (step.num_obstacles > 0 && step.obstacles.empty()) {
+      const SourceLocation where{path, static_cast<int>(reader->line()), 1};
+      if (step.has_features) {
+        const sim::RunLogFeatureConfig& f = *reader->header().features;
+        return badInput(where, fmt::format("step {} of robot {}: the log's features were computed with {} regions, "
+                                        "inflation {} m, density threshold {} and range {} m, the trainer's are {} "
+                                        "regions, {} m, {} and {} m, and the record has no 'obstacles' to compute "
+                                        "them from (train with --regions {}, or log with --log-obstacles)",
+                                        step.step, step.robot, f.regions, f.inflate, f.dense_enough, f.range,
+                                        options_.cbr.features.num_regions, options_.cbr.features.inflate,
+                                        options_.cbr.features.dense_enough, options_.range, f.regions));
+      }
+      return badInput(where, fmt::format("step {} of robot {} perceived {} obstacle(s) but the record has no 'obstacles': "
+                                      "the trainer needs them (or its features); write the log with `mforge run ... "
+                                      "--log FILE --log-obstacles` (or --log-features)",
+                                      step.step, step.robot, step.num_obstacles));
+    }
     int n = static_cast<int>(std::min<std::size_t>(step.obstacles.size(), rt::kMaxObstacles));
     for (int i = 0; i < n; ++i) {
       const auto& o = step.obstacles[static_cast<std::size_t>(i)];

@@ -209,9 +209,13 @@ TEST(CaseTrainer, FullLibraryForgetsTheLeastUsedCase) { forgetLeastUsed(ForgetPo
 std::string tmp(const std::string& name) { return ::testing::TempDir() + "/casebase_train_" + name; }
 
 // A log of one robot driving east through a field of obstacles that come and go.
-std::string writeLog(const std::string& path, bool log_obstacles, bool with_goal = true, int steps = 600) {
+// With `features`, the records with a goal also carry the CBR features of their obstacles (MissionLab's
+// settings, as `mforge run --log-features` logs them).
+std::string writeLog(const std::string& path, bool log_obstacles, bool with_goal = true, int steps = 600,
+                     bool features = false) {
   std::ostringstream text;
   mforge::sim::RunLogWriter w(text, log_obstacles);
+  if (features) w.logFeatures(mforge::sim::RunLogFeatureConfig{});
   mforge::sim::RunLogHeader h;
   h.mission = "m.cdl";
   h.world = "w.ovl";
@@ -223,6 +227,7 @@ std::string writeLog(const std::string& path, bool log_obstacles, bool with_goal
   r.fsas = {"FSA"};
   r.states_total = 2;
   h.robots.push_back(r);
+  h.features = w.features();
   w.header(h);
   for (int i = 0; i < steps; ++i) {
     mforge::sim::RunLogStep s;
@@ -239,6 +244,16 @@ std::string writeLog(const std::string& path, bool log_obstacles, bool with_goal
       s.obstacles.push_back({mforge::sim::Vec2{6.0, -2.0}, 0.8});
     }
     s.num_obstacles = static_cast<int>(s.obstacles.size());
+    if (features && s.goal) {
+      std::vector<rt::Obstacle> obs;
+      for (const auto& [c, radius] : s.obstacles) obs.push_back(rt::Obstacle{rt::Vec2(c.x, c.y), radius});
+      rt::CbrSpatial sp;
+      rt::cbrSpatialFeatures(rt::CbrFeatureConfig{}, rt::worldToEgo(rt::Vec2(80.0, 0.0), rt::Vec2(s.x, s.y), 0.0),
+                             obs.data(), static_cast<int>(obs.size()), 1000.0, sp);
+      s.has_features = true;
+      s.density.assign(sp.density, sp.density + sp.num_regions);
+      s.distance.assign(sp.distance, sp.distance + sp.num_regions);
+    }
     w.step(s);
   }
   mforge::sim::RunSummary sum;
@@ -250,8 +265,8 @@ std::string writeLog(const std::string& path, bool log_obstacles, bool with_goal
   return text.str();
 }
 
-std::string trainJson(const std::vector<std::string>& logs) {
-  CaseTrainer t(TrainOptions{}, CaseLibrary{});
+std::string trainJson(const std::vector<std::string>& logs, const TrainOptions& options = TrainOptions{}) {
+  CaseTrainer t(options, CaseLibrary{});
   for (const auto& l : logs) {
     auto r = t.trainLog(l);
     EXPECT_TRUE(r) << r.error().str();
@@ -322,6 +337,53 @@ TEST(CaseTrainer, LogWithoutObstaclesOrGoalNamesWhatIsMissing) {
   auto g = t.trainLog(no_goal);
   ASSERT_FALSE(g);
   EXPECT_NE(g.error().message.find("'goal'"), std::string::npos) << g.error().str();
+}
+
+// A log that carries the features (`--log-features`) trains the library its obstacles train, bit for
+// bit, without them: the trainer takes the features as they are when the log's settings are its own.
+// (The log's obstacles here are exact at the log's 1e-4 m, so both routes see the same numbers.)
+TEST(CaseTrainer, LoggedFeaturesTrainTheLibraryTheObstaclesTrain) {
+  const std::string obstacles = tmp("feat_obs.jsonl"), features = tmp("feat_only.jsonl"), both = tmp("feat_both.jsonl");
+  writeLog(obstacles, true);
+  writeLog(features, false, true, 600, true);
+  writeLog(both, true, true, 600, true);
+  const std::string want = trainJson({obstacles});
+  auto lib = mforge::casebase::readCasesJson(want, "x.json");
+  ASSERT_TRUE(lib) << lib.error().str();
+  EXPECT_GE(lib->cases.size(), 2u);  // the obstacles shaped the library
+  EXPECT_EQ(trainJson({features}), want);
+  EXPECT_EQ(trainJson({both}), want);
+  CaseTrainer t(TrainOptions{}, CaseLibrary{});
+  EXPECT_TRUE(t.usesLoggedFeatures(mforge::sim::RunLogFeatureConfig{}));
+}
+
+// Features of other settings are not used: the obstacles are (the same library as from them alone),
+// and without obstacles the trainer says which settings differ.
+TEST(CaseTrainer, FeaturesOfOtherSettingsAreRecomputedOrRefused) {
+  const std::string obstacles = tmp("feat6_obs.jsonl"), features = tmp("feat6_only.jsonl"), both = tmp("feat6_both.jsonl");
+  writeLog(obstacles, true);
+  writeLog(features, false, true, 600, true);
+  writeLog(both, true, true, 600, true);
+  TrainOptions six;
+  six.cbr.features.num_regions = 6;
+  CaseTrainer probe(six, CaseLibrary{});
+  EXPECT_FALSE(probe.usesLoggedFeatures(mforge::sim::RunLogFeatureConfig{}));
+  const std::string want = trainJson({obstacles}, six);
+  EXPECT_EQ(trainJson({both}, six), want);
+  EXPECT_NE(want, trainJson({obstacles}));  // 6 regions are another library
+  TrainOptions shorter;
+  shorter.range = 50.0;
+  CaseTrainer t(shorter, CaseLibrary{});
+  auto r = t.trainLog(features);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, mforge::ErrorCode::kBadInput);
+  EXPECT_EQ(r.error().where.line, 102);  // the first record with obstacles (step 100)
+  EXPECT_NE(r.error().message.find("range 1000 m"), std::string::npos) << r.error().str();
+  EXPECT_NE(r.error().message.find("50 m"), std::string::npos) << r.error().str();
+  CaseTrainer t6(six, CaseLibrary{});
+  auto r6 = t6.trainLog(features);
+  ASSERT_FALSE(r6);
+  EXPECT_NE(r6.error().message.find("--regions 4"), std::string::npos) << r6.error().str();
 }
 
 }  // namespace

@@ -451,6 +451,15 @@ void CbrSituation::reset() {
 
 void CbrSituation::update(Vec2 position, Vec2 goal_ego, const Obstacle* obstacles, int n, double range) {
   cbrSpatialFeatures(features_, goal_ego, obstacles, n, range, env_.spatial);
+  updateRest(position);
+}
+
+void CbrSituation::update(Vec2 position, const CbrSpatial& spatial) {
+  env_.spatial = spatial;
+  updateRest(position);
+}
+
+void CbrSituation::updateRest(Vec2 position) {
   motion_.update(position, env_.short_term, env_.long_term);
   traversabilityWith(env_.spatial, d_min_, d_max_, step_cos_, f_);
   for (int j = 0; j < env_.spatial.num_regions; ++j) {

@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "mforge/runtime/cbr.hpp"
 #include "mforge/runtime/executor.hpp"
 #include "mforge/runtime/learned_files.hpp"
 #include "mforge/runtime/math.hpp"
@@ -132,6 +133,22 @@ void logTriggersAndParameters(const rt::Executor& ex, const rt::LmState* lm, Run
   }
 }
 
+// The record's CBR features ("features", docs/formats/runlog.md): what runtime::cbrSpatialFeatures
+// gives for the perceived obstacles, with the goal turned into the frame of the logged pose exactly as
+// a trainer reading the record turns it (so logged and recomputed features are the same values).
+void logFeatures(const RunLogFeatureConfig& config, const rt::SensorFrame& f, RunLogStep& rec) {
+  rt::CbrFeatureConfig cfg;
+  cfg.num_regions = config.regions;
+  cfg.inflate = config.inflate;
+  cfg.dense_enough = config.dense_enough;
+  rt::CbrSpatial spatial;
+  rt::cbrSpatialFeatures(cfg, rt::worldToEgo(rt::Vec2(rec.goal->x, rec.goal->y), rt::Vec2(rec.x, rec.y), rec.heading_deg),
+                         f.obstacles, f.num_obstacles, config.range, spatial);
+  rec.density.assign(spatial.density, spatial.density + spatial.num_regions);
+  rec.distance.assign(spatial.distance, spatial.distance + spatial.num_regions);
+  rec.has_features = true;
+}
+
 struct Robot {
   std::string name;
   rt::Program program;
@@ -245,6 +262,7 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
   header.max_steps = opt.max_steps;
   header.sensor_range = opt.sensor_range;
   header.sensor_noise = opt.sensor_noise;
+  if (log) header.features = log->features();
   for (std::size_t k = 0; k < robots.size(); ++k) {
     Robot& r = robots[k];
     rt::LoadError err;
@@ -463,6 +481,7 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
         if (log->logObstacles())
           for (int i = 0; i < f.num_obstacles; ++i)
             rec.obstacles.push_back({Vec2{f.obstacles[i].center.x, f.obstacles[i].center.y}, f.obstacles[i].radius});
+        if (log->features() && rec.goal) logFeatures(*log->features(), f, rec);
       }
 
       // Motion: holonomic point facing its direction of travel (MISSIONLAB.md §9).

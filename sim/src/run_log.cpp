@@ -87,7 +87,12 @@ void RunLogWriter::header(const RunLogHeader& h) {
     if (!r.qlearners.empty()) o += qLearners(r.qlearners);
     o += "}";
   }
-  o += "]}\n";
+  o += "]";
+  if (h.features)
+    o += fmt::format(",\"features\":{{\"regions\":{},\"inflate\":{},\"dense_enough\":{},\"range\":{}}}",
+                     h.features->regions, num(h.features->inflate), num(h.features->dense_enough),
+                     num(h.features->range));
+  o += "}\n";
   *out_ << o;
 }
 
@@ -131,6 +136,13 @@ void RunLogWriter::step(const RunLogStep& s) {
   if (s.cbr) {
     o += fmt::format(",\"cbr\":{{\"case\":{},\"outputs\":[", s.cbr->case_id);
     for (std::size_t i = 0; i < s.cbr->outputs.size(); ++i) o += fmt::format("{}{}", i ? "," : "", num(s.cbr->outputs[i]));
+    o += "]}";
+  }
+  if (s.has_features) {
+    o += ",\"features\":{\"density\":[";
+    for (std::size_t i = 0; i < s.density.size(); ++i) o += fmt::format("{}{}", i ? "," : "", num(s.density[i]));
+    o += "],\"distance\":[";
+    for (std::size_t i = 0; i < s.distance.size(); ++i) o += fmt::format("{}{}", i ? "," : "", num(s.distance[i]));
     o += "]}";
   }
   if (log_obstacles_) {

@@ -20,6 +20,7 @@
 #include <fmt/format.h>
 #include <simdjson.h>
 
+#include "mforge/runtime/cbr.hpp"
 #include "mforge/runtime/qlearn.hpp"
 
 namespace mforge::sim {
@@ -34,6 +35,8 @@ enum class RecordType { kHeader, kStep, kFooter };
 constexpr std::size_t kRunLogMaxQTriggers = runtime::kQMaxTriggers;
 constexpr int kRunLogMaxQActions = runtime::kQMaxActions;
 constexpr std::int64_t kRunLogMaxQEntries = runtime::kQMaxEntries;
+// A header's "features" regions: the runtime's feature extraction handles at most this many.
+constexpr int kMaxFeatureRegions = runtime::kCbrMaxRegions;
 
 // SourceLocation holds an int: a log of more than 2^31 lines reports its last lines as INT_MAX.
 int lineNumber(std::int64_t line) {
@@ -607,6 +610,27 @@ void parseCbr(LineParser& p, od::value& v, RunLogStep& s) {
   if (seen != 3) p.failAt(at, "\"cbr\" needs case and outputs");
 }
 
+// "features": {density: [N numbers], distance: [N numbers]}, N the header's regions.
+void parseFeatures(LineParser& p, od::value& v, RunLogStep& s, const RunLogHeader& h) {
+  const char* at = p.location(v);
+  if (!h.features) p.failAt(at, "\"features\" in a step, but the header has no \"features\" settings");
+  const auto n = static_cast<std::size_t>(h.features->regions);
+  int seen = 0;
+  p.forEachObjectField(v, "features", [&](std::string_view k, od::value& x) {
+    std::vector<double>* out = k == "density" ? &s.density : (k == "distance" ? &s.distance : nullptr);
+    if (!out) return;
+    out->clear();
+    p.forEachElement(x, k, [&](od::value& o) {
+      if (out->size() == n) p.failAt(p.location(o), fmt::format("\"{}\" has one value per region ({})", k, n));
+      out->push_back(p.number(o, k));
+    });
+    if (out->size() != n) p.failAt(p.location(x), fmt::format("\"{}\" has one value per region ({})", k, n));
+    seen |= out == &s.density ? 1 : 2;
+  });
+  if (seen != 3) p.failAt(at, "\"features\" needs density and distance");
+  s.has_features = true;
+}
+
 // What is wrong with the step's "q" decisions against the header's tables, or "" when nothing is
 // (every decision names a coordinator of its robot and is inside that coordinator's table).
 std::string qDecisionProblem(const RunLogStep& s, const RunLogHeader& h) {
@@ -703,6 +727,31 @@ void parseHeader(LineParser& p, RunLogHeader& h) {
         });
       });
       req.see(kRobots);
+    } else if (key == "features") {
+      RunLogFeatureConfig& f = h.features.emplace();
+      const char* at = p.location(v);
+      int seen = 0;
+      p.forEachObjectField(v, key, [&](std::string_view k, od::value& x) {
+        const char* xat = p.location(x);
+        if (k == "regions") {
+          f.regions = p.smallInt(x, k, 1);
+          if (f.regions > kMaxFeatureRegions)
+            p.failAt(xat, fmt::format("\"regions\": {} is more than {}", f.regions, kMaxFeatureRegions));
+          seen |= 1;
+        } else if (k == "inflate") {
+          f.inflate = p.number(x, k);
+          if (f.inflate < 0.0) p.failAt(xat, "\"inflate\" is negative");
+          seen |= 2;
+        } else if (k == "dense_enough") {
+          f.dense_enough = p.number(x, k);
+          seen |= 4;
+        } else if (k == "range") {
+          f.range = p.number(x, k);
+          if (f.range < 0.0) p.failAt(xat, "\"range\" is negative");
+          seen |= 8;
+        }
+      });
+      if (seen != 15) p.failAt(at, "\"features\" needs regions, inflate, dense_enough and range");
     }
   });
   req.check(p, "the header");
@@ -820,6 +869,8 @@ void parseStep(LineParser& p, RunLogStep& s, const RunLogHeader& h, bool full) {
           req.see(kCarrying);
         } else if (key == "triggers") {
           parseTriggers(p, v, s);
+        } else if (key == "features") {
+          parseFeatures(p, v, s, h);
         }
         return;
       case 9:
@@ -936,6 +987,12 @@ class WriterShape {
     if (key(",\"triggers\":[") && !triggers(s.triggers)) return false;
     if (key(",\"lm\":{\"goal\":") && !lm(s.lm.emplace())) return false;
     if (key(",\"cbr\":{\"case\":") && !cbr(s.cbr.emplace())) return false;
+    if (key(",\"features\":{\"density\":[")) {
+      if (!(h.features && features(s.density, h.features->regions) && key(",\"distance\":[") &&
+            features(s.distance, h.features->regions) && key("}")))
+        return false;
+      s.has_features = true;
+    }
     if (key(",\"obstacles\":") && !LineParser::obstacleArrayAt(p_, end_, s.obstacles)) return false;
     if (key(",\"q\":[")) {
       // Out of the header's tables: the general path reports it.
@@ -1094,6 +1151,13 @@ class WriterShape {
     for (std::size_t i = 0; i < c.outputs.size(); ++i)
       if (!((i == 0 || key(",")) && number(c.outputs[i]))) return false;
     return key("]}");
+  }
+  // The rest of a "density" or "distance" array after its '[': exactly n numbers.
+  bool features(std::vector<double>& out, int n) {
+    out.resize(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i)
+      if (!((i == 0 || key(",")) && number(out[static_cast<std::size_t>(i)]))) return false;
+    return key("]");
   }
   bool decisions(std::vector<RunLogStep::QDecision>& out) {
     return list(out, [this](RunLogStep::QDecision& d) {

@@ -51,6 +51,7 @@ RunLogHeader sampleHeader() {
     r.states_total = 3 + i;
     h.robots.push_back(r);
   }
+  h.features = RunLogFeatureConfig{3, 0.25, 0.875, 12.5};
   return h;
 }
 
@@ -100,6 +101,13 @@ RunLogStep randomStep(std::mt19937_64& rng, std::int64_t step, int robot) {
     c.case_id = static_cast<int>(rng() % 20) - 1;
     for (double& o : c.outputs) o = u(rng) / 25;
     s.cbr = c;
+  }
+  if (s.goal && coin(0.4)) {  // the header's 3 regions
+    s.has_features = true;
+    for (int j = 0; j < 3; ++j) {
+      s.density.push_back(std::uniform_real_distribution<double>(0, 1)(rng));
+      s.distance.push_back(std::fabs(u(rng)));
+    }
   }
   return s;
 }
@@ -182,6 +190,9 @@ void expectStepEq(const RunLogStep& a, const RunLogStep& b, bool with_obstacles)
     EXPECT_EQ(a.lm->persistence, b.lm->persistence);
     EXPECT_EQ(a.lm->situation, b.lm->situation);
   }
+  ASSERT_EQ(a.has_features, b.has_features);
+  EXPECT_EQ(a.density, b.density);  // shortest round-trip form: exact
+  EXPECT_EQ(a.distance, b.distance);
   ASSERT_EQ(a.cbr.has_value(), b.cbr.has_value());
   if (a.cbr) {
     EXPECT_EQ(a.cbr->case_id, b.cbr->case_id);
@@ -209,6 +220,7 @@ void expectHeaderEq(const RunLogHeader& a, const RunLogHeader& b) {
   EXPECT_EQ(a.max_steps, b.max_steps);
   EXPECT_EQ(a.sensor_range, b.sensor_range);
   EXPECT_EQ(a.sensor_noise, b.sensor_noise);
+  EXPECT_EQ(a.features, b.features);
   ASSERT_EQ(a.robots.size(), b.robots.size());
   for (std::size_t i = 0; i < a.robots.size(); ++i) {
     EXPECT_EQ(a.robots[i].name, b.robots[i].name);
@@ -472,6 +484,10 @@ ValidLines validLines() {
   RunLogStep step = randomStep(rng, 0, 1);
   step.events = {{"drop", 3, 0}};
   step.fsas = {{"FSA", "Start", "GoTo"}};
+  step.goal = Vec2{4.5, -1.0};
+  step.has_features = true;
+  step.density = {0.5, 0.25, 1.0};
+  step.distance = {2.5, 0.0, 7.125};
   ws.step(step);
   wf.footer(sampleSummary(1));
   auto chop = [](std::string x) {
@@ -664,6 +680,45 @@ TEST(RunLogReaderMalformed, StepChecks) {
   EXPECT_EQ(r.error.where.line, 5) << r.error.str();
   EXPECT_NE(r.error.message.find("after the footer"), std::string::npos) << r.error.str();
   EXPECT_EQ(r.steps_read, 2);
+}
+
+// The CBR features (`mforge run --log-features`): the header's settings are checked, and a step's
+// arrays must match its region count, on the fast path and the general one alike.
+TEST(RunLogReaderMalformed, FeatureChecks) {
+  ValidLines v = validLines();
+  const std::string features = ",\"features\":{\"regions\":3,\"inflate\":0.25,\"dense_enough\":0.875,\"range\":12.5}";
+  ASSERT_NE(v.header.find(features), std::string::npos) << v.header;
+  ASSERT_NE(v.step.find("\"features\":{\"density\":[0.5,0.25,1],\"distance\":[2.5,0,7.125]}"), std::string::npos)
+      << v.step;
+  auto log = [&](const std::string& header, const std::string& step) {
+    return header + "\n" + step + "\n" + v.footer + "\n";
+  };
+  const std::string no_features = replaced(v.header, features, "");
+  expectRejected(log(no_features, v.step), "nofeatures.jsonl", 2, colOf(v.step, "{\"density\""),
+                 "the header has no \"features\" settings");
+  std::string bad = replaced(v.header, "\"regions\":3", "\"regions\":17");
+  expectRejected(log(bad, v.step), "regions.jsonl", 1, colOf(bad, "17"), "more than 16");
+  bad = replaced(v.header, "\"regions\":3", "\"regions\":0");
+  expectRejected(log(bad, v.step), "regions0.jsonl", 1, colOf(bad, "\"regions\":0") + 10, "out of range");
+  bad = replaced(v.header, ",\"range\":12.5", "");
+  expectRejected(log(bad, v.step), "norange.jsonl", 1, colOf(bad, "{\"regions\""), "needs regions, inflate");
+  bad = replaced(v.step, "[0.5,0.25,1]", "[0.5,0.25]");
+  expectRejected(log(v.header, bad), "short.jsonl", 2, colOf(bad, "[0.5,0.25]"), "one value per region (3)");
+  bad = replaced(v.step, "[2.5,0,7.125]", "[2.5,0,7.125,1]");
+  expectRejected(log(v.header, bad), "long.jsonl", 2, colOf(bad, "7.125,1]") + 6, "one value per region (3)");
+  bad = replaced(v.step, ",\"distance\":[2.5,0,7.125]", "");
+  expectRejected(log(v.header, bad), "nodistance.jsonl", 2, colOf(bad, "{\"density\""), "needs density and distance");
+  // A log without features reads as before: no step has them.
+  const std::string path = tempPath("without_features.jsonl");
+  writeText(path, log(no_features, replaced(v.step, ",\"features\":{\"density\":[0.5,0.25,1],\"distance\":[2.5,0,7.125]}", "")));
+  auto reader = RunLogReader::open(path);
+  ASSERT_TRUE(reader.ok()) << reader.error().str();
+  EXPECT_FALSE(reader->header().features.has_value());
+  RunLogStep s;
+  auto more = reader->next(s);
+  ASSERT_TRUE(more.ok() && *more) << (more.ok() ? "" : more.error().str());
+  EXPECT_FALSE(s.has_features);
+  std::remove(path.c_str());
 }
 
 TEST(RunLogReaderMalformed, LineLongerThanTheBuffer) {

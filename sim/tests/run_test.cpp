@@ -6,7 +6,9 @@
 #include <sstream>
 #include <string>
 
+#include "mforge/runtime/cbr.hpp"
 #include "mforge/runtime/mission.hpp"
+#include "mforge/sim/field.hpp"
 #include "mforge/sim/run.hpp"
 #include "mforge/sim/run_log.hpp"
 
@@ -115,6 +117,78 @@ TEST(RunMission, GoToCompletesWithLog) {
   RunLogWriter log2(again);
   ASSERT_TRUE(runMission(goTo(8, 5), w, o, &log2).ok());
   EXPECT_EQ(text.str(), again.str());
+}
+
+// `--log-features`: each record with a goal carries what cbrSpatialFeatures gives for the robot's
+// perceived obstacles (the tap sees them exact) and the goal in the frame of the logged pose, with the
+// logged settings; the header names them, and records without a goal carry none.
+TEST(RunMission, LoggedFeaturesAreThoseOfThePerceivedObstacles) {
+  struct Tap : RunLogTap {
+    RunLogHeader head;
+    std::vector<RunLogStep> steps;
+    void header(const RunLogHeader& h) override { head = h; }
+    void step(const RunLogStep& s) override { steps.push_back(s); }
+  } tap;
+  FieldOptions fo;
+  fo.density = 0.15;
+  fo.width = 30;
+  fo.height = 20;
+  fo.seed = 5;
+  fo.start = Vec2{2, 10};
+  fo.goal = Vec2{28, 10};
+  auto w = generateField(fo);
+  ASSERT_TRUE(w.ok()) << w.error().str();
+  RunOptions o;
+  o.start = Vec2{2, 10};
+  o.max_steps = 150;
+  o.sensor_range = 8.0;
+  RunLogWriter log(tap, true);
+  const RunLogFeatureConfig config{5, 0.5, 0.9, 6.0};
+  log.logFeatures(config);
+  auto r = runMission(goTo(28, 10), *w, o, &log);
+  ASSERT_TRUE(r.ok()) << r.error().str();
+  ASSERT_TRUE(tap.head.features.has_value());
+  EXPECT_EQ(*tap.head.features, config);
+  ASSERT_FALSE(tap.steps.empty());
+  rt::CbrFeatureConfig cfg;
+  cfg.num_regions = config.regions;
+  int with_obstacles = 0, dense = 0;
+  for (const RunLogStep& s : tap.steps) {
+    ASSERT_EQ(s.has_features, s.goal.has_value()) << s.step;
+    if (!s.goal) continue;
+    std::vector<rt::Obstacle> obs;
+    for (const auto& [c, radius] : s.obstacles) obs.push_back(rt::Obstacle{rt::Vec2(c.x, c.y), radius});
+    rt::CbrSpatial want;
+    rt::cbrSpatialFeatures(cfg, rt::worldToEgo(rt::Vec2(s.goal->x, s.goal->y), rt::Vec2(s.x, s.y), s.heading_deg),
+                           obs.data(), static_cast<int>(obs.size()), config.range, want);
+    ASSERT_EQ(s.density.size(), 5u);
+    ASSERT_EQ(s.distance.size(), 5u);
+    for (int j = 0; j < 5; ++j) {
+      EXPECT_EQ(s.density[static_cast<std::size_t>(j)], want.density[j]) << s.step << " region " << j;
+      EXPECT_EQ(s.distance[static_cast<std::size_t>(j)], want.distance[j]) << s.step << " region " << j;
+      dense += s.density[static_cast<std::size_t>(j)] > 0.0;
+    }
+    with_obstacles += !obs.empty();
+  }
+  EXPECT_GT(with_obstacles, 0);
+  EXPECT_GT(dense, 0);  // the features saw obstacles, not only empty regions
+  // The text log holds the same values: its header and records name them ("features").
+  std::ostringstream text;
+  RunLogWriter tlog(text);
+  tlog.logFeatures(config);
+  ASSERT_TRUE(runMission(goTo(28, 10), *w, o, &tlog).ok());
+  EXPECT_NE(text.str().find("\"features\":{\"regions\":5,\"inflate\":0.5,\"dense_enough\":0.9,\"range\":6}"),
+            std::string::npos);
+  EXPECT_NE(text.str().find("\"features\":{\"density\":["), std::string::npos);
+}
+
+// MissionLab's feature settings are the defaults of both the log's and the runtime's configurations.
+TEST(RunLogFeatureConfig, DefaultsAreTheRuntimes) {
+  const RunLogFeatureConfig logged;
+  const rt::CbrFeatureConfig runtime;
+  EXPECT_EQ(logged.regions, runtime.num_regions);
+  EXPECT_EQ(logged.inflate, runtime.inflate);
+  EXPECT_EQ(logged.dense_enough, runtime.dense_enough);
 }
 
 // A goal outside the MISSION-AREA: the robot is held at the area's inset edge (x = W - 0.5), as

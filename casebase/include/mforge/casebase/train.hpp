@@ -21,6 +21,7 @@
 
 #include "mforge/casebase/case_library.hpp"
 #include "mforge/runtime/cbr.hpp"
+#include "mforge/sim/run_log.hpp"
 #include "mforge/support/error.hpp"
 
 namespace mforge::casebase {
@@ -66,8 +67,11 @@ class CaseTrainer {
     std::uint64_t bytes = 0, size = 0;
   };
 
-  // Streams one log (sim::RunLogReader) through the trainer. Errors: the reader's (file:line:col), a
-  // step record whose obstacles were not logged (`--log-obstacles`), a log where no record has a goal.
+  // Streams one log (sim::RunLogReader) through the trainer. A record's logged CBR features
+  // (`mforge run --log-features`) are used as they are when the log's feature settings are the
+  // trainer's (usesLoggedFeatures); otherwise the features are computed from the logged obstacles.
+  // Errors: the reader's (file:line:col), a step record with neither usable features nor its
+  // obstacles (`--log-obstacles`), a log where no record has a goal.
   // `progress`, when set, is called after every `every` step records of the log (progress of a long
   // read; it changes nothing trained).
   Expected<void> trainLog(const std::string& path, const std::function<void(const LogProgress&)>& progress = {},
@@ -79,6 +83,13 @@ class CaseTrainer {
   void beginRun(int robots);
   void record(int robot, runtime::Vec2 position, double heading_deg, runtime::Vec2 goal,
               const runtime::Obstacle* obstacles, int n);
+  // The same with the spatial features given (density and distance of each of the options'
+  // num_regions regions, as cbrSpatialFeatures computes them with the trainer's settings).
+  void record(int robot, runtime::Vec2 position, double heading_deg, runtime::Vec2 goal, const double* density,
+              const double* distance);
+  // Whether a log whose header says its features were computed with `logged` can skip the features'
+  // computation: the same regions, inflation, density threshold and range as the trainer's.
+  bool usesLoggedFeatures(const sim::RunLogFeatureConfig& logged) const;
   void noGoal(int robot);  // a record without a goal ends that robot's episode
   void endRun();
 
@@ -101,6 +112,8 @@ class CaseTrainer {
     double time_thresh = 0.0;
     runtime::Vec2 goal;         // the goal of the current episode
   };
+  void startRecord(Robot& r, runtime::Vec2 goal);  // counts the record; a new goal ends the episode
+  void learn(Robot& r);  // matching, switching and learning once r's situation is updated
   void caseTraversability(std::size_t index);
   void match(const Robot& r, std::size_t& best, double& spatial, double& temporal);
   void finishEpisode(Robot& r);

@@ -207,10 +207,15 @@ class CbrSituation {
   void configure(const CbrConfig& config);  // also resets
   void reset();
   void update(Vec2 position, Vec2 goal_ego, const Obstacle* obstacles, int n, double range);
+  // The same with the spatial features already computed (by cbrSpatialFeatures with this
+  // situation's feature settings, e.g. read from a run log's "features"); num_regions must match.
+  void update(Vec2 position, const CbrSpatial& spatial);
   const CbrFeatures& features() const { return env_; }   // case_time is left 0
   const double* traversability() const { return f_; }     // num_regions values
 
  private:
+  void updateRest(Vec2 position);  // motion and smoothed traversability from env_.spatial
+
   CbrFeatureConfig features_;
   double d_min_ = 0.01, d_max_ = 7.0, smooth_f_ = 0.2;
   double step_cos_ = 0.0;  // cosDeg(360 / N), traversability's, computed once in configure()

@@ -21,6 +21,18 @@ struct RunSummary;
 inline constexpr const char* kRunLogSchema = "mforge-runlog";
 inline constexpr int kRunLogVersion = 1;
 
+// How the CBR features a log carries were computed ("features" in the header; `mforge run
+// --log-features`): runtime::cbrSpatialFeatures with these settings over the obstacles the robot
+// perceived. A trainer whose settings are the same can use the logged features instead of computing
+// them again from logged obstacles.
+struct RunLogFeatureConfig {
+  int regions = 4;             // angular regions (1..16; MissionLab: 4)
+  double inflate = 0.5;        // m added to every obstacle radius
+  double dense_enough = 0.9;   // a cluster this dense ends its region's search
+  double range = 1000.0;       // obstacle range of the features (GoTo_CBR reads 1000 m)
+  bool operator==(const RunLogFeatureConfig&) const = default;
+};
+
 struct RunLogHeader {
   std::string mission;      // mission path
   std::string world;        // world path
@@ -48,6 +60,7 @@ struct RunLogHeader {
     std::vector<QLearnerInfo> qlearners;
   };
   std::vector<RobotInfo> robots;
+  std::optional<RunLogFeatureConfig> features;  // when the step records carry "features"
 };
 
 struct RunLogStep {
@@ -120,10 +133,18 @@ struct RunLogStep {
     std::array<double, 8> outputs{};
   };
   std::optional<CbrParams> cbr;
+  // The CBR spatial features of this cycle ("features"; logs whose header has "features", records
+  // with a goal): density and distance per region, as runtime::cbrSpatialFeatures computes them from
+  // the perceived obstacles with the header's settings, in shortest round-trip form (exact).
+  bool has_features = false;
+  std::vector<double> density, distance;  // header.features->regions values each
 
-  // Empties what a record may leave out (obstacles, q, triggers, lm, cbr): a reader reusing the step
-  // calls it before reading the next record.
+  // Empties what a record may leave out (obstacles, q, triggers, lm, cbr, features): a reader reusing
+  // the step calls it before reading the next record.
   void clearOptionalKeys() {
+    has_features = false;
+    density.clear();
+    distance.clear();
     obstacles.clear();
     q.clear();
     has_q = false;
@@ -149,6 +170,10 @@ class RunLogWriter {
   // Hands every record to `tap` and writes no text.
   explicit RunLogWriter(RunLogTap& tap, bool log_obstacles = false) : tap_(&tap), log_obstacles_(log_obstacles) {}
   bool logObstacles() const { return log_obstacles_; }
+  // Step records with a goal also carry the CBR features computed with `config` ("features";
+  // runMission fills RunLogStep::density/distance and the header's features).
+  void logFeatures(const RunLogFeatureConfig& config) { features_ = config; }
+  const std::optional<RunLogFeatureConfig>& features() const { return features_; }
   void header(const RunLogHeader& h);
   void step(const RunLogStep& s);
   void footer(const RunSummary& summary);
@@ -158,6 +183,7 @@ class RunLogWriter {
   std::ostream* out_ = nullptr;
   RunLogTap* tap_ = nullptr;
   bool log_obstacles_;
+  std::optional<RunLogFeatureConfig> features_;
   std::uint64_t records_ = 0;
 };
 
