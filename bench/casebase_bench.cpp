@@ -1,7 +1,7 @@
 // casebase_bench: throughput of `mforge casebase train`'s loop (docs/benchmarks/casebase.md).
 //
 //   casebase_bench [--records 1000000] [--density 0.15] [--sensor-range 10] [--path FILE] [--reuse] [--keep]
-//                  [--passes read,features,train] [--memory-records N] [--regions 4]
+//                  [--passes read,features,train] [--memory-records N] [--regions 4] [--log-features]
 //
 // Writes a run log with sim::RunLogWriter in the shape `mforge run --log L --log-obstacles` writes: one
 // robot crossing a generated 100 x 100 m field (sim::generateField) back and forth at 0.1 m per cycle
@@ -15,6 +15,9 @@
 // split the train pass's cost from the reader's:
 //   mem-feat  the runtime's feature extraction alone;
 //   mem-train CaseTrainer::record alone (features + matching + learning, no parsing).
+// --log-features writes the log as `mforge run --log L --log-features` does instead: each record
+// carries the CBR features of the same perceived obstacles (computed while writing) and not the
+// obstacles; the features and train passes then use the logged features (no memory passes).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -49,6 +52,7 @@ struct Options {
   long memory_records = 0;
   std::string passes = "read,features,train";
   int regions = 4;  // angular regions of the features (casebase train --regions)
+  bool log_features = false;
 };
 
 runtime::CbrConfig cbrConfig(const Options& o) {
@@ -70,7 +74,12 @@ int generate(const Options& o) {
     return 3;
   }
   std::ofstream out(o.path, std::ios::binary);
-  sim::RunLogWriter w(out, true);
+  sim::RunLogWriter w(out, !o.log_features);
+  sim::RunLogFeatureConfig features;
+  features.regions = o.regions;
+  if (o.log_features) w.logFeatures(features);
+  const runtime::CbrConfig cbr = cbrConfig(o);
+  runtime::Obstacle perceived[runtime::kMaxObstacles];
   sim::RunLogHeader h;
   h.mission = "bench/missions/goto_cbr.cdl";
   h.world = "field.ovl";
@@ -83,6 +92,7 @@ int generate(const Options& o) {
   r.fsas = {"FSA"};
   r.states_total = 3;
   h.robots.push_back(r);
+  h.features = w.features();
   w.header(h);
   sim::RunLogStep s;
   s.fsas = {{"FSA", "Go", "GoTo_CBR"}};
@@ -112,6 +122,20 @@ int generate(const Options& o) {
     s.obstacles.clear();
     for (std::size_t j = 0; j < seen.size() && j < 128; ++j) s.obstacles.push_back(seen[j].second);
     s.num_obstacles = static_cast<int>(s.obstacles.size());
+    if (o.log_features) {  // what runMission logs: the features of the perceived obstacles, exact
+      for (int j = 0; j < s.num_obstacles; ++j) {
+        const auto& [centre, radius] = s.obstacles[static_cast<std::size_t>(j)];
+        perceived[j] = runtime::Obstacle{runtime::Vec2(centre.x, centre.y), radius};
+      }
+      runtime::CbrSpatial spatial;
+      const runtime::Vec2 pos(x, y);
+      runtime::cbrSpatialFeatures(cbr.features, runtime::worldToEgo(runtime::Vec2(s.goal->x, s.goal->y), pos, heading),
+                                  perceived, s.num_obstacles, features.range, spatial);
+      s.has_features = true;
+      s.density.assign(spatial.density, spatial.density + spatial.num_regions);
+      s.distance.assign(spatial.distance, spatial.distance + spatial.num_regions);
+      s.obstacles.clear();
+    }
     w.step(s);
   }
   sim::RunSummary sum;
@@ -145,13 +169,23 @@ int readPass(const Options& o, bool features) {
     seen += static_cast<long>(st.obstacles.size());
     sink += st.x + static_cast<double>(st.obstacles.size());
     if (!features || !st.goal) return true;
+    runtime::Vec2 pos(st.x, st.y);
+    if (st.has_features) {  // a --log-features log: what the trainer uses
+      runtime::CbrSpatial spatial;
+      spatial.num_regions = o.regions;
+      spatial.goal_distance = runtime::norm(runtime::worldToEgo(runtime::Vec2(st.goal->x, st.goal->y), pos, st.heading_deg));
+      std::copy(st.density.begin(), st.density.end(), spatial.density);
+      std::copy(st.distance.begin(), st.distance.end(), spatial.distance);
+      situation.update(pos, spatial);
+      sink += situation.traversability()[0];
+      return true;
+    }
     int n = static_cast<int>(std::min<std::size_t>(st.obstacles.size(), runtime::kMaxObstacles));
     for (int i = 0; i < n; ++i) {
       obstacles[i].center = runtime::Vec2(st.obstacles[static_cast<std::size_t>(i)].first.x,
                                           st.obstacles[static_cast<std::size_t>(i)].first.y);
       obstacles[i].radius = st.obstacles[static_cast<std::size_t>(i)].second;
     }
-    runtime::Vec2 pos(st.x, st.y);
     situation.update(pos, runtime::worldToEgo(runtime::Vec2(st.goal->x, st.goal->y), pos, st.heading_deg),
                      obstacles, n, 1000.0);
     sink += situation.traversability()[0];
@@ -265,6 +299,8 @@ int main(int argc, char** argv) {
   app.add_option("--memory-records", o.memory_records,
                  "Also time features and training alone on this many records decoded into memory (0: skip)")
       ->capture_default_str();
+  app.add_flag("--log-features", o.log_features,
+               "Write the log with the CBR features instead of the obstacles (mforge run --log-features)");
   CLI11_PARSE(app, argc, argv);
   if (!o.reuse || !std::ifstream(o.path)) {
     PassTimer t;
@@ -278,7 +314,7 @@ int main(int argc, char** argv) {
   if (!rc && wanted("read")) rc = readPass(o, false);
   if (!rc && wanted("features")) rc = readPass(o, true);
   if (!rc && wanted("train")) rc = trainPass(o);
-  if (!rc && o.memory_records > 0) rc = memoryPass(o);
+  if (!rc && o.memory_records > 0 && !o.log_features) rc = memoryPass(o);
   if (!o.keep) std::remove(o.path.c_str());
   return rc;
 }

@@ -162,6 +162,36 @@ TEST(CasebaseCli, BadInputIsExit3WithALocation) {
   EXPECT_EQ(runMforge("casebase eval " + tmp("first.json") + " --world a.ovl --density 0.1").code, 2);
 }
 
+// `run --log-features`: a log with the features and without the obstacles trains a library from the
+// same records; its records are shorter; features of other regions are refused by a trainer of 4 and
+// used by one of as many.
+TEST(CasebaseCli, TrainFromLoggedFeatures) {
+  const Logged& l = logged();
+  ASSERT_TRUE(l.ok);
+  const std::string features = tmp("features.jsonl"), six = tmp("features6.jsonl");
+  const std::string run = "run " + kGoto + " --world " + l.field + " --max-steps 1500 --sensor-range 10 --log ";
+  ASSERT_EQ(runMforge(run + features + " --log-features").code, 0);
+  ASSERT_EQ(runMforge(run + six + " --log-features --feature-regions 6").code, 0);
+  EXPECT_LT(readText(features).size(), readText(l.log).size());
+  EXPECT_EQ(readText(features).find("\"obstacles\""), std::string::npos);
+  auto from_obstacles = runMforge("casebase train " + l.log + " -o " + tmp("fo.json") + " --json");
+  auto from_features = runMforge("casebase train " + features + " -o " + tmp("ff.json") + " --json");
+  ASSERT_EQ(from_obstacles.code, 0) << from_obstacles.out;
+  ASSERT_EQ(from_features.code, 0) << from_features.out;
+  auto a = nlohmann::json::parse(from_obstacles.out), b = nlohmann::json::parse(from_features.out);
+  EXPECT_EQ(a["records"], b["records"]);
+  EXPECT_GE(b["cases"].get<int>(), 1);
+  auto refused = runMforge("casebase train " + six + " -o " + tmp("f6.json"), true);
+  EXPECT_EQ(refused.code, 3);
+  EXPECT_NE(refused.out.find(six + ":"), std::string::npos) << refused.out;
+  EXPECT_NE(refused.out.find("--regions 6"), std::string::npos) << refused.out;
+  auto used = runMforge("casebase train " + six + " --regions 6 -o " + tmp("f6.json") + " --json");
+  ASSERT_EQ(used.code, 0) << used.out;
+  EXPECT_EQ(nlohmann::json::parse(used.out)["records"], a["records"]);
+  EXPECT_EQ(runMforge(run + tmp("f17.jsonl") + " --log-features --feature-regions 17").code, 2);
+  EXPECT_EQ(runMforge("run " + kGoto + " --world " + l.field + " --max-steps 10 --log-features").code, 2);
+}
+
 // `casebase tune`: a library trained from the log is tuned and shrunk on small generated fields; the
 // report files are written, the tuned row is never worse on the training fields, the same command
 // gives the same bytes, and bad input / options are exit 3 / 2.

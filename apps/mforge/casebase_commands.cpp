@@ -553,7 +553,7 @@ void registerCasebaseCommands(CLI::App& app, Dispatcher& dispatcher) {
   cb->require_subcommand(1);
 
   auto t = std::make_shared<TrainArgs>();
-  auto* train = cb->add_subcommand("train", "Learn a case library from run logs (mforge run --log L --log-obstacles)");
+  auto* train = cb->add_subcommand("train", "Learn a case library from run logs (mforge run --log L --log-features, or --log-obstacles)");
   train->add_option("LOG", t->logs, "Run logs (JSON Lines, docs/formats/runlog.md), read in order")->required();
   train->add_option("-o,--output", t->output, "Case library to write (.json, or MissionLab .cases)")->required();
   train->add_option("--max-cases", t->max_cases, "Library cap; a full library forgets a case")->capture_default_str();

@@ -314,13 +314,14 @@ void registerRunCommands(CLI::App& app, Dispatcher& dispatcher) {
   c->add_option("--seed", a->seed, "Seed for NOISE and sensor noise (same seed, same run)")->capture_default_str();
   c->add_option("--max-steps", a->max_steps, "Cycles before a run that has not completed stops")
       ->capture_default_str()->check(CLI::Range(std::int64_t{1}, std::int64_t{100'000'000}));
-  c->add_option("--log", a->log, "Write the run log (JSON Lines, docs/formats/runlog.md)");
+  auto* log = c->add_option("--log", a->log, "Write the run log (JSON Lines, docs/formats/runlog.md)");
   c->add_flag("--log-obstacles", a->log_obstacles, "Include the perceived obstacles in each log record");
   c->add_flag("--log-features", a->log_features,
               "Include the CBR features of the perceived obstacles in each log record with a goal: what `casebase "
-              "train` needs, without the obstacles, and read faster");
+              "train` needs, without the obstacles, and read faster")
+      ->needs(log);
   c->add_option("--feature-regions", a->feature_regions, "Angular regions of --log-features (MissionLab: 4)")
-      ->capture_default_str()->check(CLI::Range(1, 16));
+      ->capture_default_str()->check(CLI::Range(1, 16))->needs("--log-features");
   c->add_option("--svg", a->svg, "Draw the world, trajectories and FSA state changes as SVG");
   c->add_option("--start", a->start, "Start X,Y[,HEADING degrees] of robot 0 (robot k at +k m in x)");
   c->add_option("--dt", a->dt, "Seconds per control cycle")->capture_default_str();

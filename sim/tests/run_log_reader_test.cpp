@@ -1226,6 +1226,60 @@ TEST(RunLogReaderIntegers, TooManyDigitsAreRefusedOnBothPaths) {
   }
 }
 
+// Decimals of 16 to 19 significant digits (the shortest round-trip form of most doubles, e.g. a
+// log's poses and CBR features) overflow the exact one-division conversion and take the reader's
+// integer quotient: random ones, and decimals within 1e-19 of the midpoint between two neighbouring
+// doubles (the hardest to round), must read to std::from_chars' double bit for bit on both paths.
+TEST(RunLogReader, LongDecimalsReadToTheCorrectlyRoundedDouble) {
+  ValidLines v = validLines();
+  std::ostringstream plain;  // a step of the writer's shape (no escapes): the fast path takes it
+  RunLogWriter w(plain);
+  RunLogStep base;
+  base.x = 1.5;
+  base.fsas = {{"FSA", "Go", "GoTo"}};
+  w.step(base);
+  v.step = plain.str().substr(0, plain.str().size() - 1);
+  const std::size_t at = v.step.find("\"x\":") + 4, end = v.step.find(',', at);
+  ASSERT_LT(at, end);
+  std::mt19937_64 rng(77);
+  std::vector<std::string> numbers;
+  for (int i = 0; i < 3000; ++i) {
+    const int total = 16 + static_cast<int>(rng() % 4), int_digits = 1 + static_cast<int>(rng() % 4);
+    std::string n = rng() % 2 ? "-" : "";
+    for (int k = 0; k < total; ++k) {
+      if (k == int_digits) n += '.';
+      n += static_cast<char>('0' + (k == 0 && int_digits > 1 ? 1 + rng() % 9 : rng() % 10));
+    }
+    numbers.push_back(n);
+  }
+  std::uniform_real_distribution<double> u(1.0, 2000.0);
+  for (int i = 0; i < 3000; ++i) {  // near the midpoint of d and the next double up, 19 digits
+    const double d = u(rng);
+    const long double mid = (static_cast<long double>(d) + std::nextafter(d, 1e308)) / 2;
+    char text[64];
+    std::snprintf(text, sizeof text, "%.*Lf", 18 - static_cast<int>(std::floor(std::log10(d))), mid);
+    numbers.push_back(text);
+  }
+  std::string log = v.header + "\n";
+  for (const std::string& n : numbers) log += v.step.substr(0, at) + n + v.step.substr(end) + "\n";
+  log += v.footer + "\n";
+  const std::string path = tempPath("long_decimals.jsonl");
+  writeText(path, log);
+  for (bool fast : {true, false}) {
+    SCOPED_TRACE(fast ? "fast path" : "general path");
+    const ReadOutcome r = readAll(path, fast);
+    ASSERT_EQ(r.error, "");
+    ASSERT_EQ(r.steps.size(), numbers.size());
+    EXPECT_EQ(r.fast_steps, fast ? static_cast<std::int64_t>(numbers.size()) : 0);
+    for (std::size_t i = 0; i < numbers.size(); ++i) {
+      double want = 0.0;
+      std::from_chars(numbers[i].data(), numbers[i].data() + numbers[i].size(), want);
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(r.steps[i].x), std::bit_cast<std::uint64_t>(want)) << numbers[i];
+    }
+  }
+  std::remove(path.c_str());
+}
+
 TEST(RunLogReaderObstacles, NumbersOfEveryShapeReadToTheCorrectlyRoundedDouble) {
   // Both reading paths convert the obstacle arrays' numbers with the reader's own decimal conversion
   // (plainDecimal; the general path falls back to from_chars only for other shapes), so comparing the
