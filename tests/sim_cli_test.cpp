@@ -65,7 +65,8 @@ TEST(SimCli, ExitCodes) {
 }  // namespace
 
 // `sim plot-log`: one panel per kind of data the robot's records carry (the goal distance, the
-// assemblage running, learning momentum's three, the CBR selector's three, QLEARN's two), the same
+// assemblage running, learning momentum's three, the CBR selector's three, the logged CBR features'
+// two, QLEARN's two), the same
 // bytes for the same log, and the reader's and the options' errors.
 TEST(SimCliPlotLog, PanelsFollowTheLogsDataAndAreDeterministic) {
   const std::string field = simTmp("plot_field.ovl"), lm_log = simTmp("plot_lm.jsonl"), cbr_log = simTmp("plot_cbr.jsonl");
@@ -99,6 +100,23 @@ TEST(SimCliPlotLog, PanelsFollowTheLogsDataAndAreDeterministic) {
   ASSERT_EQ(jc["panels"].size(), 5u);
   EXPECT_EQ(jc["panels"][2], "CBR: the case applied");
   EXPECT_EQ(slurpFile(b).find("Learning momentum"), std::string::npos);
+
+  // A log with the CBR features (--log-features, 6 regions): two panels of one line per region.
+  const std::string features_log = simTmp("plot_features.jsonl");
+  ASSERT_EQ(mforge::testing::runMforge("run " + missions + "goto.cdl --world " + field +
+                                       " --start 5,20 --max-steps 150 --log " + features_log +
+                                       " --log-features --feature-regions 6").code, 0);
+  SimCmd feat = runSim("plot-log " + features_log + " -o " + b + " --json");
+  ASSERT_EQ(feat.code, 0) << feat.out;
+  auto jf = nlohmann::json::parse(feat.out.substr(feat.out.find('{')));
+  ASSERT_EQ(jf["panels"].size(), 4u);
+  EXPECT_EQ(jf["panels"][2], "CBR features: obstacle density per region (G, 0 to 1)");
+  const std::string features_svg = slurpFile(b);
+  std::size_t legends = 0;  // region 0's legend entry, once per panel
+  for (std::size_t at = features_svg.find("0 (to the goal)"); at != std::string::npos;
+       at = features_svg.find("0 (to the goal)", at + 1))
+    ++legends;
+  EXPECT_EQ(legends, 2u);
 
   // A QLEARN robot: the assemblage its FSA runs, the one QLEARN chose, and the decisions' rewards.
   const std::string q_log = simTmp("plot_q.jsonl");

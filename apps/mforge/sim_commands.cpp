@@ -225,7 +225,7 @@ void registerSimCommands(CLI::App& app, Dispatcher& dispatcher) {
 
   auto plot = std::make_shared<PlotLogArgs>();
   auto* c_plot = sim->add_subcommand("plot-log", "Draw one robot's run log over time as SVG: distance to the goal, "
-                                                 "learning momentum's parameters and situation, the CBR case and its outputs");
+                                                 "learning momentum's parameters and situation, the CBR case and its outputs, the CBR features, QLEARN's choices");
   c_plot->add_option("LOG", plot->log, "Run log (.jsonl, mforge run --log)")->required();
   c_plot->add_option("-o,--output", plot->out, "Output .svg")->required();
   c_plot->add_option("--robot", plot->options.robot, "Robot name (default: the log's first robot)");

@@ -32,6 +32,10 @@ struct Columns {
   bool any_goal = false, any_lm = false, any_cbr = false;
   std::vector<double> lm_goal, lm_obstacle, lm_wander, lm_sphere, lm_persistence, lm_situation;
   std::vector<double> cbr_case, cbr_goal, cbr_noise, cbr_obstacle, cbr_sphere, cbr_persistence;
+  // The logged CBR features (`mforge run --log-features`): per region of the header's count, the
+  // obstacle density and the distance to the densest cluster.
+  bool any_features = false;
+  std::vector<std::vector<double>> density, distance;
   // The task of the robot's first FSA, one lane per task in order of first appearance (at most
   // kMaxLanes; later ones share the last lane, "other").
   std::vector<std::string> lane_names;
@@ -100,6 +104,12 @@ void keep(const sim::RunLogStep& s, Columns& c) {
   c.cbr_persistence.push_back(s.cbr ? s.cbr->outputs[2] : kNan);
   c.cbr_obstacle.push_back(s.cbr ? s.cbr->outputs[3] : kNan);
   c.cbr_sphere.push_back(s.cbr ? s.cbr->outputs[4] : kNan);
+  c.any_features = c.any_features || s.has_features;
+  for (std::size_t j = 0; j < c.density.size(); ++j) {
+    const bool has = s.has_features && j < s.density.size() && j < s.distance.size();
+    c.density[j].push_back(has ? s.density[j] : kNan);
+    c.distance[j].push_back(has ? s.distance[j] : kNan);
+  }
   c.lane.push_back(s.fsas.empty() || s.fsas.front().task.empty() ? kNan : laneOf(s.fsas.front().task, c.lane_names));
   c.choice.push_back(c.current_choice);
 }
@@ -124,6 +134,18 @@ std::vector<LineSeries> lanes(const std::vector<std::string>& names, const std::
     out.push_back(line(fmt::format("{} {}", i + 1, names[i]), x, y));
     out.back().markers = true;  // a lone record still shows
   }
+  return out;
+}
+
+// One line per region of the logged features: region 0 faces the goal, then they go round to the
+// left (MissionLab's four: ahead, left, back, right).
+std::vector<LineSeries> regionLines(const std::vector<double>& x, const std::vector<std::vector<double>>& values) {
+  static constexpr const char* kFour[] = {"ahead (to the goal)", "left", "back", "right"};
+  std::vector<LineSeries> out;
+  for (std::size_t j = 0; j < values.size(); ++j)
+    out.push_back(line(values.size() == 4 ? fmt::format("{} {}", j, kFour[j])
+                                          : (j == 0 ? std::string("0 (to the goal)") : fmt::format("{}", j)),
+                       x, values[j]));
   return out;
 }
 
@@ -178,6 +200,10 @@ Expected<LogPlot> plotRunLog(const std::string& log_path, const LogPlotOptions& 
   Thinning records(out.steps, options.max_points), rewards(decisions, options.max_points);
 
   Columns c;
+  if (reader->header().features) {
+    c.density.resize(static_cast<std::size_t>(reader->header().features->regions));
+    c.distance.resize(c.density.size());
+  }
   const sim::RunLogHeader::RobotInfo& info = robots[static_cast<std::size_t>(robot)];
   auto again = sim::RunLogReader::open(log_path, ro);
   if (!again) return again.error();
@@ -210,6 +236,12 @@ Expected<LogPlot> plotRunLog(const std::string& log_path, const LogPlotOptions& 
                            {line("sphere (m)", c.step, c.lm_sphere), line("persistence (cycles)", c.step, c.lm_persistence)}));
     panels.push_back(panel("Learning momentum: situation (1 no movement, 2 progress, 3 blocked, 4 stuck in the open)",
                            "situation", {line("situation", c.step, c.lm_situation)}, true));
+  }
+  if (c.any_features) {
+    panels.push_back(panel("CBR features: obstacle density per region (G, 0 to 1)", "density",
+                           regionLines(c.step, c.density)));
+    panels.push_back(panel("CBR features: distance to the densest cluster per region (R)", "m",
+                           regionLines(c.step, c.distance)));
   }
   if (c.any_cbr) {
     panels.push_back(panel("CBR: the case applied", "case id", {line("case", c.step, c.cbr_case)}, true));
