@@ -49,6 +49,11 @@ mforge_apply_common(sensing_bench)
 add_executable(casebase_bench casebase_bench.cpp)
 target_link_libraries(casebase_bench PRIVATE mforge::casebase mforge::sim CLI11::CLI11)
 mforge_apply_common(casebase_bench)
+# A small run of both of its log shapes as a test (the rates are not checked; timing is not a test):
+# the log that carries the features trains a library of the same size and episodes as the log of the
+# same obstacles (deterministic; the obstacle log rounds them to 1e-4 m, which moves no decision here).
+add_test(NAME CasebaseBench.FeatureLogTrainsAsTheObstacleLogDoes
+         COMMAND sh -c "set -e; a=$($<TARGET_FILE:casebase_bench> --records 6000 --path ${CMAKE_CURRENT_BINARY_DIR}/smoke_obstacles.jsonl --passes read,features,train --memory-records 500 | grep 'cases,'); b=$($<TARGET_FILE:casebase_bench> --records 6000 --log-features --path ${CMAKE_CURRENT_BINARY_DIR}/smoke_features.jsonl --passes read,features,train | grep 'cases,'); echo \"obstacles: $a\"; echo \"features: $b\"; test -n \"$a\"; test \"$a\" = \"$b\"")
 
 # rltrain_q_bench: records/s of `mforge rltrain q` (reader, Q-learning fields, replay and sweeps) on
 # the run log of a generated QLEARN run (docs/benchmarks/rltrain.md).
