@@ -146,8 +146,8 @@ CaseLibrary fromRuntimeCases(const std::vector<rt::CbrCase>& cases, bool modifia
     c.short_term.value = r.features.short_term;
     c.long_term.value = r.features.long_term;
     c.case_time.value = r.features.case_time;
-    for (int k = 0; k < rt::kCbrOutputs; ++k)
-      c.outputs[static_cast<std::size_t>(k)] = Output{r.out[k], r.adapt[k], r.has_adaptation, r.adaptation[k]};
+    for (int o = 0; o < rt::kCbrOutputs; ++o)
+      c.outputs[static_cast<std::size_t>(o)] = Output{r.out[o], r.adapt[o], r.has_adaptation, r.adaptation[o]};
     c.success = r.success;
     c.heur_thresh = r.heur_thresh;
     c.improvement = r.improvement;
