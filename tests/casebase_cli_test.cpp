@@ -180,6 +180,8 @@ TEST(CasebaseCli, TrainFromLoggedFeatures) {
   ASSERT_EQ(from_features.code, 0) << from_features.out;
   auto a = nlohmann::json::parse(from_obstacles.out), b = nlohmann::json::parse(from_features.out);
   EXPECT_EQ(a["records"], b["records"]);
+  EXPECT_EQ(b["records_with_logged_features"], b["records_with_goal"]);  // every record with a goal
+  EXPECT_EQ(a["records_with_logged_features"], 0);
   EXPECT_GE(b["cases"].get<int>(), 1);
   auto refused = runMforge("casebase train " + six + " -o " + tmp("f6.json"), true);
   EXPECT_EQ(refused.code, 3);
@@ -188,6 +190,13 @@ TEST(CasebaseCli, TrainFromLoggedFeatures) {
   auto used = runMforge("casebase train " + six + " --regions 6 -o " + tmp("f6.json") + " --json");
   ASSERT_EQ(used.code, 0) << used.out;
   EXPECT_EQ(nlohmann::json::parse(used.out)["records"], a["records"]);
+  // A log of both whose features have other settings: computed from the obstacles, and said so.
+  const std::string both6 = tmp("both6.jsonl");
+  ASSERT_EQ(runMforge(run + both6 + " --log-features --feature-regions 6 --log-obstacles").code, 0);
+  auto recomputed = runMforge("casebase train " + both6 + " -o " + tmp("b6.json"), true);
+  ASSERT_EQ(recomputed.code, 0) << recomputed.out;
+  EXPECT_NE(recomputed.out.find("computed from its obstacles"), std::string::npos) << recomputed.out;
+  EXPECT_EQ(readText(tmp("b6.json")), readText(tmp("fo.json")));  // what the obstacles alone train
   EXPECT_EQ(runMforge(run + tmp("f17.jsonl") + " --log-features --feature-regions 17").code, 2);
   EXPECT_EQ(runMforge("run " + kGoto + " --world " + l.field + " --max-steps 10 --log-features").code, 2);
 }

@@ -93,7 +93,16 @@ int runTrain(const TrainArgs& a) {
       std::fprintf(stderr, "casebase train: %s: %s%lld record(s), %zu case(s)\n", a.logs[i].c_str(), share.c_str(),
                    static_cast<long long>(p.records), trainer.cases().size());
     };
+    const std::int64_t other_before = trainer.stats().logs_with_other_features;
     if (auto t = a.quiet ? trainer.trainLog(a.logs[i]) : trainer.trainLog(a.logs[i], within); !t) return fail(t.error());
+    if (!a.quiet && trainer.stats().logs_with_other_features > other_before)
+      std::fprintf(stderr, "%s",
+                   fmt::format("casebase train: {}: its features were logged with other settings than the trainer's "
+                               "({} regions, inflation {} m, density threshold {}, range {} m); they were computed from "
+                               "its obstacles\n",
+                               a.logs[i], o.cbr.features.num_regions, o.cbr.features.inflate,
+                               o.cbr.features.dense_enough, o.range)
+                       .c_str());
     if (!a.quiet && a.logs.size() > 1) {  // progress: one line per log
       const casebase::TrainStats& s = trainer.stats();
       std::fprintf(stderr, "casebase train: log %zu/%zu %s read; %lld record(s) so far, %zu case(s)\n", i + 1,
@@ -114,15 +123,18 @@ int runTrain(const TrainArgs& a) {
     j["logs"] = s.logs;
     j["records"] = s.records;
     j["records_with_goal"] = s.used;
+    j["records_with_logged_features"] = s.logged_features;
     j["episodes"] = s.episodes;
     j["created"] = s.created;
     j["forgotten"] = s.forgotten;
     j["cases"] = lib.cases.size();
     printJson(j);
   } else if (!a.quiet) {
-    std::fprintf(stderr, "%s: %zu case(s) from %lld record(s) of %lld log(s): %lld episode(s), %lld created, %lld forgotten\n",
-                 a.output.c_str(), lib.cases.size(), static_cast<long long>(s.records), static_cast<long long>(s.logs),
-                 static_cast<long long>(s.episodes), static_cast<long long>(s.created),
+    const std::string features =
+        s.logged_features > 0 ? fmt::format(" ({} with logged features)", s.logged_features) : std::string();
+    std::fprintf(stderr, "%s: %zu case(s) from %lld record(s)%s of %lld log(s): %lld episode(s), %lld created, %lld forgotten\n",
+                 a.output.c_str(), lib.cases.size(), static_cast<long long>(s.records), features.c_str(),
+                 static_cast<long long>(s.logs), static_cast<long long>(s.episodes), static_cast<long long>(s.created),
                  static_cast<long long>(s.forgotten));
   }
   return kExitOk;

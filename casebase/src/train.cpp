@@ -292,6 +292,7 @@ Expected<void> CaseTrainer::trainLog(const std::string& path, const std::functio
   rt::Obstacle obstacles[rt::kMaxObstacles];
   bool any_goal = false;
   const bool logged_features = reader->header().features && usesLoggedFeatures(*reader->header().features);
+  if (reader->header().features && !logged_features) ++stats_.logs_with_other_features;
   for (;;) {
     auto more = reader->next(step);
     if (!more) return more.error();
@@ -308,6 +309,7 @@ Expected<void> CaseTrainer::trainLog(const std::string& path, const std::functio
     if (step.has_features && logged_features) {
       record(step.robot, rt::Vec2(step.x, step.y), step.heading_deg, rt::Vec2(step.goal->x, step.goal->y),
              step.density.data(), step.distance.data());
+      ++stats_.logged_features;
       any_goal = true;
       continue;
     }

@@ -303,7 +303,9 @@ TEST(CaseTrainer, ProgressWithinALogChangesNothingTrained) {
     EXPECT_EQ(seen[i].records, 70 * static_cast<std::int64_t>(i + 1));
     EXPECT_EQ(seen[i].size, size);
     EXPECT_LE(seen[i].bytes, size);
-    if (i > 0) EXPECT_GT(seen[i].bytes, seen[i - 1].bytes);
+    if (i > 0) {
+      EXPECT_GT(seen[i].bytes, seen[i - 1].bytes);
+    }
   }
   EXPECT_EQ(mforge::casebase::writeCasesJson(t.library()), trainJson({path}));
 }

@@ -49,6 +49,8 @@ struct TrainStats {
   std::int64_t logs = 0;
   std::int64_t records = 0;     // step records read
   std::int64_t used = 0;        // ... that had a goal (fed to the trainer)
+  std::int64_t logged_features = 0;  // ... of them whose logged features were used (--log-features)
+  std::int64_t logs_with_other_features = 0;  // logs whose features' settings were not the trainer's
   std::int64_t episodes = 0;    // case applications
   std::int64_t created = 0;
   std::int64_t forgotten = 0;
