@@ -78,7 +78,6 @@ int generate(const Options& o) {
   sim::RunLogFeatureConfig features;
   features.regions = o.regions;
   if (o.log_features) w.logFeatures(features);
-  const runtime::CbrConfig cbr = cbrConfig(o);
   runtime::Obstacle perceived[runtime::kMaxObstacles];
   sim::RunLogHeader h;
   h.mission = "bench/missions/goto_cbr.cdl";
@@ -127,13 +126,7 @@ int generate(const Options& o) {
         const auto& [centre, radius] = s.obstacles[static_cast<std::size_t>(j)];
         perceived[j] = runtime::Obstacle{runtime::Vec2(centre.x, centre.y), radius};
       }
-      runtime::CbrSpatial spatial;
-      const runtime::Vec2 pos(x, y);
-      runtime::cbrSpatialFeatures(cbr.features, runtime::worldToEgo(runtime::Vec2(s.goal->x, s.goal->y), pos, heading),
-                                  perceived, s.num_obstacles, features.range, spatial);
-      s.has_features = true;
-      s.density.assign(spatial.density, spatial.density + spatial.num_regions);
-      s.distance.assign(spatial.distance, spatial.distance + spatial.num_regions);
+      sim::logStepFeatures(features, perceived, s.num_obstacles, s);
       s.obstacles.clear();
     }
     w.step(s);

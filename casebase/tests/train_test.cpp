@@ -247,12 +247,7 @@ std::string writeLog(const std::string& path, bool log_obstacles, bool with_goal
     if (features && s.goal) {
       std::vector<rt::Obstacle> obs;
       for (const auto& [c, radius] : s.obstacles) obs.push_back(rt::Obstacle{rt::Vec2(c.x, c.y), radius});
-      rt::CbrSpatial sp;
-      rt::cbrSpatialFeatures(rt::CbrFeatureConfig{}, rt::worldToEgo(rt::Vec2(80.0, 0.0), rt::Vec2(s.x, s.y), 0.0),
-                             obs.data(), static_cast<int>(obs.size()), 1000.0, sp);
-      s.has_features = true;
-      s.density.assign(sp.density, sp.density + sp.num_regions);
-      s.distance.assign(sp.distance, sp.distance + sp.num_regions);
+      mforge::sim::logStepFeatures(*w.features(), obs.data(), static_cast<int>(obs.size()), s);
     }
     w.step(s);
   }

@@ -9,7 +9,6 @@
 
 #include <fmt/format.h>
 
-#include "mforge/runtime/cbr.hpp"
 #include "mforge/runtime/executor.hpp"
 #include "mforge/runtime/learned_files.hpp"
 #include "mforge/runtime/math.hpp"
@@ -131,22 +130,6 @@ void logTriggersAndParameters(const rt::Executor& ex, const rt::LmState* lm, Run
     for (int k = 0; k < rt::kCbrOutputs; ++k) c.outputs[static_cast<std::size_t>(k)] = ex.cbrOutputs()[k];
     rec.cbr = c;
   }
-}
-
-// The record's CBR features ("features", docs/formats/runlog.md): what runtime::cbrSpatialFeatures
-// gives for the perceived obstacles, with the goal turned into the frame of the logged pose exactly as
-// a trainer reading the record turns it (so logged and recomputed features are the same values).
-void logFeatures(const RunLogFeatureConfig& config, const rt::SensorFrame& f, RunLogStep& rec) {
-  rt::CbrFeatureConfig cfg;
-  cfg.num_regions = config.regions;
-  cfg.inflate = config.inflate;
-  cfg.dense_enough = config.dense_enough;
-  rt::CbrSpatial spatial;
-  rt::cbrSpatialFeatures(cfg, rt::worldToEgo(rt::Vec2(rec.goal->x, rec.goal->y), rt::Vec2(rec.x, rec.y), rec.heading_deg),
-                         f.obstacles, f.num_obstacles, config.range, spatial);
-  rec.density.assign(spatial.density, spatial.density + spatial.num_regions);
-  rec.distance.assign(spatial.distance, spatial.distance + spatial.num_regions);
-  rec.has_features = true;
 }
 
 struct Robot {
@@ -481,7 +464,7 @@ Expected<RunSummary> runMission(const rt::Mission& mission, const World& world, 
         if (log->logObstacles())
           for (int i = 0; i < f.num_obstacles; ++i)
             rec.obstacles.push_back({Vec2{f.obstacles[i].center.x, f.obstacles[i].center.y}, f.obstacles[i].radius});
-        if (log->features() && rec.goal) logFeatures(*log->features(), f, rec);
+        if (log->features() && rec.goal) logStepFeatures(*log->features(), f.obstacles, f.num_obstacles, rec);
       }
 
       // Motion: holonomic point facing its direction of travel (MISSIONLAB.md §9).

@@ -3,6 +3,8 @@
 
 #include <fmt/format.h>
 
+#include "mforge/runtime/cbr.hpp"
+#include "mforge/runtime/math.hpp"
 #include "mforge/sim/run.hpp"
 
 namespace mforge::sim {
@@ -68,6 +70,20 @@ std::string qLearners(const std::vector<RunLogHeader::RobotInfo::QLearnerInfo>& 
 }
 
 }  // namespace
+
+void logStepFeatures(const RunLogFeatureConfig& config, const runtime::Obstacle* obstacles, int n, RunLogStep& step) {
+  runtime::CbrFeatureConfig cfg;
+  cfg.num_regions = config.regions;
+  cfg.inflate = config.inflate;
+  cfg.dense_enough = config.dense_enough;
+  runtime::CbrSpatial spatial;
+  const runtime::Vec2 goal(step.goal->x, step.goal->y), position(step.x, step.y);
+  runtime::cbrSpatialFeatures(cfg, runtime::worldToEgo(goal, position, step.heading_deg), obstacles, n, config.range,
+                              spatial);
+  step.density.assign(spatial.density, spatial.density + spatial.num_regions);
+  step.distance.assign(spatial.distance, spatial.distance + spatial.num_regions);
+  step.has_features = true;
+}
 
 void RunLogWriter::header(const RunLogHeader& h) {
   ++records_;

@@ -14,6 +14,10 @@
 
 #include "mforge/sim/world.hpp"
 
+namespace mforge::runtime {
+struct Obstacle;
+}
+
 namespace mforge::sim {
 
 struct RunSummary;
@@ -153,6 +157,12 @@ struct RunLogStep {
     cbr.reset();
   }
 };
+
+// Fills `step`'s "features" (has_features, density, distance) as runMission logs them:
+// runtime::cbrSpatialFeatures with `config` over the `n` perceived `obstacles` (egocentric), the
+// goal turned into the frame of the step's pose as a trainer reading the record turns it, so logged
+// and recomputed features are the same values. `step.goal` must be set.
+void logStepFeatures(const RunLogFeatureConfig& config, const runtime::Obstacle* obstacles, int n, RunLogStep& step);
 
 // Receives a run's log as records instead of text (RunLogWriter's tap form).
 class RunLogTap {
