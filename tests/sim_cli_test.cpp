@@ -156,6 +156,33 @@ TEST(SimCliPlotLog, PanelsFollowTheLogsDataAndAreDeterministic) {
   ASSERT_EQ(thin.code, 0) << thin.out;
   EXPECT_NE(thin.out.find("one record in 15"), std::string::npos) << thin.out;
 
+  // --all-robots: MissionLab's two-robot airport demo, each robot's panels below the other's, the
+  // same panels as each robot's own picture.
+  {
+    const std::string demo = std::string(MFORGE_SHARED_DIR) + "/missionlab/demos/usability_demos-2000/";
+    const std::string two_log = simTmp("plot_two.jsonl");
+    ASSERT_EQ(mforge::testing::runMforge("run " + demo + "sample_airport.cdl --world " + demo +
+                                         "airport.ovl --max-steps 120 --log " + two_log).code, 0);
+    SimCmd all = runSim("plot-log " + two_log + " -o " + b + " --all-robots --json");
+    ASSERT_EQ(all.code, 0) << all.out;
+    auto ja = nlohmann::json::parse(all.out.substr(all.out.find('{')));
+    ASSERT_EQ(ja["robots"].size(), 2u);
+    std::vector<std::string> panels;
+    std::int64_t steps = 0;
+    for (const auto& name : ja["robots"]) {
+      SimCmd one = runSim("plot-log " + two_log + " -o " + a + " --robot " + name.get<std::string>() + " --json");
+      ASSERT_EQ(one.code, 0) << one.out;
+      auto jo = nlohmann::json::parse(one.out.substr(one.out.find('{')));
+      EXPECT_EQ(jo["robots"], nlohmann::json::array({name}));
+      for (const auto& t : jo["panels"]) panels.push_back(t.get<std::string>());
+      steps += jo["steps"].get<std::int64_t>();
+    }
+    EXPECT_EQ(ja["panels"].get<std::vector<std::string>>(), panels);
+    EXPECT_EQ(ja["steps"].get<std::int64_t>(), steps);
+    EXPECT_EQ(steps, 240);
+    EXPECT_EQ(runSim("plot-log " + two_log + " -o " + b + " --all-robots --robot " + ja["robots"][0].get<std::string>()).code, 2);
+  }
+
   EXPECT_EQ(runSim("plot-log " + lm_log + " -o " + b + " --robot nobody").code, 2);
   EXPECT_EQ(runSim("plot-log " + lm_log + " -o " + b + " --max-points 1").code, 2);
   // A log cut inside a record is bad input at its place.

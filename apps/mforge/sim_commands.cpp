@@ -128,12 +128,16 @@ int runPlotLog(const PlotLogArgs& a) {
     nlohmann::ordered_json j;
     j["svg"] = a.out;
     j["robot"] = plot->robot;
+    j["robots"] = plot->robots;
     j["steps"] = plot->steps;
     j["panels"] = plot->panels;
     printJson(j);
   } else {
-    std::fprintf(stderr, "%s: robot %s, %lld step record(s), %zu panel(s)\n", a.out.c_str(), plot->robot.c_str(),
-                 static_cast<long long>(plot->steps), plot->panels.size());
+    std::string names;
+    for (const std::string& r : plot->robots) names += (names.empty() ? "" : ", ") + r;
+    std::fprintf(stderr, "%s: robot%s %s, %lld step record(s), %zu panel(s)\n", a.out.c_str(),
+                 plot->robots.size() > 1 ? "s" : "", names.c_str(), static_cast<long long>(plot->steps),
+                 plot->panels.size());
   }
   return kExitOk;
 }
@@ -224,11 +228,13 @@ void registerSimCommands(CLI::App& app, Dispatcher& dispatcher) {
   dispatcher.bind(c_info, [info] { return runInfo(*info); });
 
   auto plot = std::make_shared<PlotLogArgs>();
-  auto* c_plot = sim->add_subcommand("plot-log", "Draw one robot's run log over time as SVG: distance to the goal, "
+  auto* c_plot = sim->add_subcommand("plot-log", "Draw a robot's run log over time as SVG (or every robot's): distance to the goal, "
                                                  "learning momentum's parameters and situation, the CBR case and its outputs, the CBR features, QLEARN's choices");
   c_plot->add_option("LOG", plot->log, "Run log (.jsonl, mforge run --log)")->required();
   c_plot->add_option("-o,--output", plot->out, "Output .svg")->required();
-  c_plot->add_option("--robot", plot->options.robot, "Robot name (default: the log's first robot)");
+  auto* one_robot = c_plot->add_option("--robot", plot->options.robot, "Robot name (default: the log's first robot)");
+  c_plot->add_flag("--all-robots", plot->options.all_robots, "Every robot of the log, one below the other")
+      ->excludes(one_robot);
   c_plot->add_option("--max-points", plot->options.max_points, "Points per line at most (a longer log is thinned evenly)")
       ->capture_default_str();
   c_plot->add_flag("--json", plot->json, "Print a JSON summary on stdout");

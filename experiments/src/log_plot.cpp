@@ -162,49 +162,35 @@ LinePlot panel(const std::string& title, const std::string& y_label, std::vector
   return p;
 }
 
-}  // namespace
-
-Expected<LogPlot> plotRunLog(const std::string& log_path, const LogPlotOptions& options) {
-  if (options.max_points < 2 || options.max_points > 1'000'000)
-    return Error{ErrorCode::kUsage, fmt::format("--max-points must be in [2, 1e6], got {}", options.max_points), {}};
-  // First pass: the robot and its record count (so the stride is known before anything is kept).
-  sim::RunLogReaderOptions ro;
-  ro.require_footer = false;
-  auto reader = sim::RunLogReader::open(log_path, ro);
-  if (!reader) return reader.error();
-  const auto& robots = reader->header().robots;
-  if (robots.empty()) return Error{ErrorCode::kBadInput, "the log's header lists no robot", {log_path, 1, 1}};
-  int robot = 0;
-  if (!options.robot.empty()) {
-    robot = -1;
-    for (std::size_t k = 0; k < robots.size(); ++k)
-      if (robots[k].name == options.robot) robot = static_cast<int>(k);
-    if (robot < 0) {
-      std::string names;
-      for (const auto& r : robots) names += (names.empty() ? "" : ", ") + r.name;
-      return Error{ErrorCode::kUsage, fmt::format("{} has no robot '{}' (robots: {})", log_path, options.robot, names), {}};
-    }
-  }
-  LogPlot out;
-  out.robot = robots[static_cast<std::size_t>(robot)].name;
+// One robot's panels, from two passes over the log (the first counts its records, so the thinning's
+// stride is known before anything is kept); `steps` gets its record count. No panel when the robot's
+// records carry nothing to draw.
+Expected<std::vector<LinePlot>> robotPanels(const std::string& log_path, const sim::RunLogReaderOptions& ro,
+                                            const sim::RunLogHeader& header, int robot, const LogPlotOptions& options,
+                                            std::int64_t& steps) {
+  const sim::RunLogHeader::RobotInfo& info = header.robots[static_cast<std::size_t>(robot)];
   sim::RunLogStep step;
   std::int64_t decisions = 0;
-  for (;;) {
-    auto more = reader->next(step);
-    if (!more) return more.error();
-    if (!*more) break;
-    if (step.robot != robot) continue;
-    ++out.steps;
-    decisions += !step.q.empty();
+  steps = 0;
+  {
+    auto reader = sim::RunLogReader::open(log_path, ro);
+    if (!reader) return reader.error();
+    for (;;) {
+      auto more = reader->next(step);
+      if (!more) return more.error();
+      if (!*more) break;
+      if (step.robot != robot) continue;
+      ++steps;
+      decisions += !step.q.empty();
+    }
   }
-  Thinning records(out.steps, options.max_points), rewards(decisions, options.max_points);
+  Thinning records(steps, options.max_points), rewards(decisions, options.max_points);
 
   Columns c;
-  if (reader->header().features) {
-    c.density.resize(static_cast<std::size_t>(reader->header().features->regions));
+  if (header.features) {
+    c.density.resize(static_cast<std::size_t>(header.features->regions));
     c.distance.resize(c.density.size());
   }
-  const sim::RunLogHeader::RobotInfo& info = robots[static_cast<std::size_t>(robot)];
   auto again = sim::RunLogReader::open(log_path, ro);
   if (!again) return again.error();
   for (;;) {
@@ -261,18 +247,67 @@ Expected<LogPlot> plotRunLog(const std::string& log_path, const LogPlotOptions& 
                                         : std::string("QLEARN: the reward of each decision"),
                            "reward", {r}));
   }
-  if (panels.empty())
-    return Error{ErrorCode::kBadInput,
-                 fmt::format("robot '{}' has no record with a goal, a running assemblage, learning momentum, CBR or "
-                             "QLEARN to draw", out.robot),
-                 {log_path, 1, 1}};
-  // The top panel names the robot and the thinning.
-  panels.front().title += fmt::format(" (robot {}{})", out.robot, records.stride > 1 ? fmt::format(", one record in {}", records.stride) : "");
-  std::vector<std::string> pictures;
-  for (const LinePlot& p : panels) {
-    out.panels.push_back(p.title);
-    pictures.push_back(renderLinePlot(p));
+  if (!panels.empty())  // the top panel names the robot and the thinning
+    panels.front().title += fmt::format(" (robot {}{})", info.name,
+                                        records.stride > 1 ? fmt::format(", one record in {}", records.stride) : "");
+  return panels;
+}
+
+}  // namespace
+
+Expected<LogPlot> plotRunLog(const std::string& log_path, const LogPlotOptions& options) {
+  if (options.max_points < 2 || options.max_points > 1'000'000)
+    return Error{ErrorCode::kUsage, fmt::format("--max-points must be in [2, 1e6], got {}", options.max_points), {}};
+  if (options.all_robots && !options.robot.empty())
+    return Error{ErrorCode::kUsage, "--robot and --all-robots exclude each other", {}};
+  sim::RunLogReaderOptions ro;
+  ro.require_footer = false;
+  sim::RunLogHeader header;
+  {
+    auto reader = sim::RunLogReader::open(log_path, ro);
+    if (!reader) return reader.error();
+    header = reader->header();
   }
+  const auto& robots = header.robots;
+  if (robots.empty()) return Error{ErrorCode::kBadInput, "the log's header lists no robot", {log_path, 1, 1}};
+  std::vector<int> drawn;
+  if (options.all_robots) {
+    for (std::size_t k = 0; k < robots.size(); ++k) drawn.push_back(static_cast<int>(k));
+  } else if (options.robot.empty()) {
+    drawn.push_back(0);
+  } else {
+    int found = -1;
+    for (std::size_t k = 0; k < robots.size() && found < 0; ++k)
+      if (robots[k].name == options.robot) found = static_cast<int>(k);
+    if (found < 0) {
+      std::string names;
+      for (const auto& r : robots) names += (names.empty() ? "" : ", ") + r.name;
+      return Error{ErrorCode::kUsage, fmt::format("{} has no robot '{}' (robots: {})", log_path, options.robot, names), {}};
+    }
+    drawn.push_back(found);
+  }
+  LogPlot out;
+  std::vector<std::string> pictures;
+  for (int robot : drawn) {
+    std::int64_t steps = 0;
+    auto panels = robotPanels(log_path, ro, header, robot, options, steps);
+    if (!panels) return panels.error();
+    out.steps += steps;
+    if (panels->empty()) continue;  // (with --all-robots) a robot with nothing to draw
+    out.robots.push_back(robots[static_cast<std::size_t>(robot)].name);
+    for (const LinePlot& p : *panels) {
+      out.panels.push_back(p.title);
+      pictures.push_back(renderLinePlot(p));
+    }
+  }
+  if (out.robots.empty())
+    return Error{ErrorCode::kBadInput,
+                 fmt::format("{} has no record with a goal, a running assemblage, learning momentum, CBR or QLEARN "
+                             "to draw",
+                             drawn.size() == 1 ? fmt::format("robot '{}'", robots[static_cast<std::size_t>(drawn[0])].name)
+                                               : std::string("no robot")),
+                 {log_path, 1, 1}};
+  out.robot = out.robots.front();
   out.svg = stackPictures(pictures);
   return out;
 }
