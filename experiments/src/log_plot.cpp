@@ -162,6 +162,20 @@ LinePlot panel(const std::string& title, const std::string& y_label, std::vector
   return p;
 }
 
+// Streams the log and calls fn(step) for each of robot's step records.
+template <class Fn>
+Expected<void> forEachRobotStep(const std::string& log_path, const sim::RunLogReaderOptions& ro, int robot, Fn&& fn) {
+  auto reader = sim::RunLogReader::open(log_path, ro);
+  if (!reader) return reader.error();
+  sim::RunLogStep step;
+  for (;;) {
+    auto more = reader->next(step);
+    if (!more) return more.error();
+    if (!*more) return {};
+    if (step.robot == robot) fn(step);
+  }
+}
+
 // One robot's panels, from two passes over the log (the first counts its records, so the thinning's
 // stride is known before anything is kept); `steps` gets its record count. No panel when the robot's
 // records carry nothing to draw.
@@ -169,21 +183,13 @@ Expected<std::vector<LinePlot>> robotPanels(const std::string& log_path, const s
                                             const sim::RunLogHeader& header, int robot, const LogPlotOptions& options,
                                             std::int64_t& steps) {
   const sim::RunLogHeader::RobotInfo& info = header.robots[static_cast<std::size_t>(robot)];
-  sim::RunLogStep step;
   std::int64_t decisions = 0;
   steps = 0;
-  {
-    auto reader = sim::RunLogReader::open(log_path, ro);
-    if (!reader) return reader.error();
-    for (;;) {
-      auto more = reader->next(step);
-      if (!more) return more.error();
-      if (!*more) break;
-      if (step.robot != robot) continue;
-      ++steps;
-      decisions += !step.q.empty();
-    }
-  }
+  auto counted = forEachRobotStep(log_path, ro, robot, [&](const sim::RunLogStep& step) {
+    ++steps;
+    decisions += !step.q.empty();
+  });
+  if (!counted) return counted.error();
   Thinning records(steps, options.max_points), rewards(decisions, options.max_points);
 
   Columns c;
@@ -191,13 +197,7 @@ Expected<std::vector<LinePlot>> robotPanels(const std::string& log_path, const s
     c.density.resize(static_cast<std::size_t>(header.features->regions));
     c.distance.resize(c.density.size());
   }
-  auto again = sim::RunLogReader::open(log_path, ro);
-  if (!again) return again.error();
-  for (;;) {
-    auto more = again->next(step);
-    if (!more) return more.error();
-    if (!*more) break;
-    if (step.robot != robot) continue;
+  auto kept = forEachRobotStep(log_path, ro, robot, [&](const sim::RunLogStep& step) {
     // The choice is followed through every record, so thinning does not lose a decision's effect.
     if (!step.q.empty()) {
       c.any_q = true;
@@ -208,7 +208,8 @@ Expected<std::vector<LinePlot>> robotPanels(const std::string& log_path, const s
       }
     }
     if (records.keepNext()) keep(step, c);
-  }
+  });
+  if (!kept) return kept.error();
 
   std::vector<LinePlot> panels;
   if (c.any_goal) panels.push_back(panel("Distance to the goal", "m", {line("to the goal", c.step, c.goal_distance)}));
