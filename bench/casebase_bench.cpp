@@ -163,13 +163,9 @@ int readPass(const Options& o, bool features) {
     sink += st.x + static_cast<double>(st.obstacles.size());
     if (!features || !st.goal) return true;
     runtime::Vec2 pos(st.x, st.y);
+    const runtime::Vec2 goal_ego = runtime::worldToEgo(runtime::Vec2(st.goal->x, st.goal->y), pos, st.heading_deg);
     if (st.has_features) {  // a --log-features log: what the trainer uses
-      runtime::CbrSpatial spatial;
-      spatial.num_regions = o.regions;
-      spatial.goal_distance = runtime::norm(runtime::worldToEgo(runtime::Vec2(st.goal->x, st.goal->y), pos, st.heading_deg));
-      std::copy(st.density.begin(), st.density.end(), spatial.density);
-      std::copy(st.distance.begin(), st.distance.end(), spatial.distance);
-      situation.update(pos, spatial);
+      situation.update(pos, goal_ego, st.density.data(), st.distance.data());
       sink += situation.traversability()[0];
       return true;
     }
@@ -179,8 +175,7 @@ int readPass(const Options& o, bool features) {
                                           st.obstacles[static_cast<std::size_t>(i)].first.y);
       obstacles[i].radius = st.obstacles[static_cast<std::size_t>(i)].second;
     }
-    situation.update(pos, runtime::worldToEgo(runtime::Vec2(st.goal->x, st.goal->y), pos, st.heading_deg),
-                     obstacles, n, 1000.0);
+    situation.update(pos, goal_ego, obstacles, n, 1000.0);
     sink += situation.traversability()[0];
     return true;
   });

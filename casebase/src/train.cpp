@@ -94,14 +94,7 @@ void CaseTrainer::record(int robot, rt::Vec2 position, double heading_deg, rt::V
                          const double* distance) {
   Robot& r = robots_[static_cast<std::size_t>(robot)];
   startRecord(r, goal);
-  rt::CbrSpatial spatial;
-  spatial.num_regions = options_.cbr.features.num_regions;
-  spatial.goal_distance = rt::norm(rt::worldToEgo(goal, position, heading_deg));  // as cbrSpatialFeatures sets it
-  for (int j = 0; j < spatial.num_regions; ++j) {
-    spatial.density[j] = density[j];
-    spatial.distance[j] = distance[j];
-  }
-  r.situation.update(position, spatial);
+  r.situation.update(position, rt::worldToEgo(goal, position, heading_deg), density, distance);
   learn(r);
 }
 

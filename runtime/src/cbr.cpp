@@ -454,8 +454,15 @@ void CbrSituation::update(Vec2 position, Vec2 goal_ego, const Obstacle* obstacle
   updateRest(position);
 }
 
-void CbrSituation::update(Vec2 position, const CbrSpatial& spatial) {
-  env_.spatial = spatial;
+void CbrSituation::update(Vec2 position, Vec2 goal_ego, const double* density, const double* distance) {
+  CbrSpatial& s = env_.spatial;
+  s = CbrSpatial();  // as cbrSpatialFeatures fills it
+  s.num_regions = clippedRegions(features_.num_regions);
+  s.goal_distance = norm(goal_ego);
+  for (int j = 0; j < s.num_regions; ++j) {
+    s.density[j] = density[j];
+    s.distance[j] = distance[j];
+  }
   updateRest(position);
 }
 

@@ -208,8 +208,9 @@ class CbrSituation {
   void reset();
   void update(Vec2 position, Vec2 goal_ego, const Obstacle* obstacles, int n, double range);
   // The same with the spatial features already computed (by cbrSpatialFeatures with this
-  // situation's feature settings, e.g. read from a run log's "features"); num_regions must match.
-  void update(Vec2 position, const CbrSpatial& spatial);
+  // situation's feature settings, e.g. read from a run log's "features"): the density and distance
+  // of each of its num_regions regions.
+  void update(Vec2 position, Vec2 goal_ego, const double* density, const double* distance);
   const CbrFeatures& features() const { return env_; }   // case_time is left 0
   const double* traversability() const { return f_; }     // num_regions values
 
